@@ -89,7 +89,7 @@ def find_roots(f, n_roots: int, z_step: float = np.pi / 64, z_max: float | None 
     if idx.size < n_roots:
         raise RuntimeError(f"found {idx.size} roots below z={z_max:g}, wanted {n_roots}")
     roots = [
-        brentq(lambda s: float(f(s)), z[i], z[i + 1], xtol=1e-15, rtol=4 * np.finfo(float).eps,
+        brentq(lambda s: float(np.squeeze(f(s))), z[i], z[i + 1], xtol=1e-15, rtol=4 * np.finfo(float).eps,
                maxiter=200)
         for i in idx[:n_roots]
     ]

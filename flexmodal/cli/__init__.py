@@ -74,6 +74,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     try:
         return int(modules[args.command].run(args) or 0)
+    except BrokenPipeError:  # output piped into e.g. `head`: stop quietly
+        sys.stdout = None
+        return 0
     except (ValueError, OSError) as exc:  # usage errors: one line, exit 2
         if getattr(args, "debug", False):
             traceback.print_exc()
