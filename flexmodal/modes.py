@@ -59,7 +59,8 @@ def clamped_frequency_function(z: np.ndarray | float, mu: float) -> np.ndarray |
     ``(1 + cos z cosh z + mu z (cos z sinh z - sin z cosh z)) / cosh z`` with ``mu = m / (rho L)``.
     """
     z = np.asarray(z, dtype=float)
-    return 1.0 / np.cosh(z) + np.cos(z) + mu * z * (np.cos(z) * np.tanh(z) - np.sin(z))
+    sech = 2.0 * np.exp(-z) / (1.0 + np.exp(-2.0 * z))  # 1/cosh without overflow
+    return sech + np.cos(z) + mu * z * (np.cos(z) * np.tanh(z) - np.sin(z))
 
 
 def find_roots(f, n_roots: int, z_step: float = np.pi / 64, z_max: float | None = None) -> np.ndarray:

@@ -157,9 +157,8 @@ class GalerkinPlant:
         M[0, 0] = p.rigid_inertia
         M[0, 1:] = M[1:, 0] = self.coupling
         w = self.rule.weights
-        M[1:, 1:] = (p.rho * self._phi_nodes * w) @ self._phi_nodes.T + p.m * np.outer(
-            self._phi_tip, self._phi_tip
-        )
+        Mqq = (p.rho * self._phi_nodes * w) @ self._phi_nodes.T + p.m * np.outer(self._phi_tip, self._phi_tip)
+        M[1:, 1:] = 0.5 * (Mqq + Mqq.T)  # exactly symmetric (I to rounding)
         return M
 
     @cached_property

@@ -1,0 +1,103 @@
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from flexmodal import PAPER_BEAM, BeamParams
+from flexmodal.measurements import Measurements
+from flexmodal.plant import galerkin_plant
+
+
+@pytest.fixture(scope="module")
+def plant():
+    return galerkin_plant(PAPER_BEAM, 8)
+
+
+def test_mass_matrix_structure(plant):
+    p = PAPER_BEAM
+    M = plant.mass_matrix
+    assert np.allclose(M, M.T, atol=0)
+    assert np.linalg.eigvalsh(M).min() > 0
+    assert M[0, 0] == pytest.approx(p.I_h + p.rho * p.L**3 / 3 + p.m * p.L**2, rel=1e-15)
+    assert np.abs(M[1:, 1:] - np.eye(8)).max() < 1e-13
+    # independent identity (integration by parts): omega_i^2 c_i = EI phi_i''(0)
+    phi2_0 = plant.modes.shapes(0.0, 2)[:, 0]
+    np.testing.assert_allclose(plant.coupling * plant.modes.omega**2, p.EI * phi2_0, rtol=1e-12)
+
+
+def test_input_maps_generalised_forces(plant):
+    """Virtual work of a uniform load f and a tip force equals the input map's output."""
+    p = PAPER_BEAM
+    B = plant.input_matrix
+    f = np.full(plant.rule.n, 3.0)
+    Q = B @ np.concatenate([[0.0, 0.0], f])
+    assert Q[0] == pytest.approx(3.0 * p.L**2 / 2, rel=1e-13)  # int x f dx
+    Qt = B @ np.concatenate([[0.0, 2.0], np.zeros(plant.rule.n)])
+    assert Qt[0] == pytest.approx(2.0 * p.L)
+
+
+def test_measurements_reconstruct_field(plant):
+    rng = np.random.default_rng(0)
+    y = rng.normal(size=plant.n_states)
+    m = plant.measure(y)
+    assert isinstance(m, Measurements)
+    w, wt = plant.field(y, m.x)
+    np.testing.assert_allclose(m.w, w, rtol=1e-13, atol=1e-15)
+    np.testing.assert_allclose(m.w_t, wt, rtol=1e-13, atol=1e-15)
+    w4, _ = plant.field(y, m.x, derivative=4)
+    np.testing.assert_allclose(m.w_xxxx, w4, rtol=1e-12)
+    assert m.w_xx_0 == pytest.approx(float(plant.field(y, [0.0], 2)[0][0]), rel=1e-13)
+    assert m.w_xxx_L == pytest.approx(float(plant.field(y, [1.0], 3)[0][0]), rel=1e-13)
+    assert m.r_t_L == pytest.approx(PAPER_BEAM.L * y[9] + float(plant.field(y, [1.0])[1][0]))
+
+
+def test_initial_state_projects_a_mode_exactly(plant):
+    ms = plant.modes
+    y = plant.initial_state(0.2, 0.1, w0=lambda x: 0.01 * ms.shapes(x)[2])
+    assert y[0] == 0.2 and y[plant.n_dof] == 0.1
+    np.testing.assert_allclose(y[1:9], 0.01 * np.eye(8)[2], atol=1e-14)
+
+
+def test_rhs_is_affine_in_forces(plant):
+    rng = np.random.default_rng(1)
+    y = rng.normal(size=plant.n_states)
+    f1, f2 = rng.normal(size=(2, plant.rule.n))
+    z = np.zeros(plant.n_states)
+    lhs = plant.rhs(y, 1.0 + 2.0, 0.5 - 1.0, f1 + f2) - plant.rhs(y, 1.0, 0.5, f1)
+    rhs = plant.rhs(z, 2.0, -1.0, f2) - plant.rhs(z, 0.0, 0.0, 0 * f2)
+    np.testing.assert_allclose(lhs, rhs, atol=1e-12)
+
+
+def test_open_loop_energy_conserved_to_integrator_tolerance(plant):
+    y0 = plant.initial_state(0.0, 0.3, w0=lambda x: 0.01 * x**2)
+    sol = solve_ivp(lambda t, y: plant.rhs(y, 0.0, 0.0, np.zeros(plant.rule.n)), (0, 2), y0,
+                    method="DOP853", rtol=1e-11, atol=1e-13)
+    E = np.array([plant.energy(y) for y in sol.y.T])
+    # DOP853 local error ~ rtol per step, accumulated over ~1e3 steps: 1e-8 relative
+    assert np.abs(E / E[0] - 1).max() < 1e-8
+
+
+def test_reaction_form_residual_vanishes_as_N_grows():
+    """Eq. (1) holds on solutions of the continuum; in the Galerkin model the residual
+    I_h theta'' - EI w_xx(0) - f0 is a Parseval tail (see flexmodal.plant) and must shrink
+    with N.  Load: uniform distributed force, zero state."""
+    p = PAPER_BEAM
+    res = []
+    for N in (2, 4, 8, 16, 32):
+        pl = galerkin_plant(p, N)
+        y = np.zeros(pl.n_states)
+        f = np.full(pl.rule.n, 1.0)
+        ydot = pl.rhs(y, 0.0, 0.0, f)
+        th_dd = pl.theta_ddot(ydot)
+        m = pl.measure(y)
+        res.append(abs(p.I_h * th_dd - p.EI * m.w_xx_0))
+    res = np.array(res)
+    assert np.all(np.diff(np.log(res)) < 0)
+    rates = -np.diff(np.log(res)) / np.log(2)
+    # c_i ~ i^-2 and Q_i = int phi_i f ~ i^-1 for a load that violates the BCs: the tail
+    # sum_{i>N} c_i Q_i ~ N^-2 (docs/modal-model.md); measured 1.99 at N = 16 -> 32
+    assert 1.8 < rates[-1] < 2.2
+
+
+def test_m0_plant_builds():
+    pl = galerkin_plant(BeamParams(m=0.0), 3)
+    assert pl.free_hub_omegas().shape == (3,)
