@@ -1,0 +1,45 @@
+"""The Lyapunov function of Theorem 2, eqs. (27)-(30) and (15), evaluated numerically."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .laws.barrier import barrier_log
+
+__all__ = ["channel_V", "lyapunov_parts", "decay_rate_bound"]
+
+
+def channel_V(e, e_dot, inertia: float, B) -> np.ndarray:
+    """``1/2 J S^2 Lam + 1/2 e^2 Lam + 1/2 e^2`` (eqs. 28-30 integrand), with S = e + e_dot."""
+    e = np.asarray(e, dtype=float)
+    S = e + np.asarray(e_dot, dtype=float)
+    lam = barrier_log(e, B)
+    return 0.5 * inertia * S**2 * lam + 0.5 * e**2 * lam + 0.5 * e**2
+
+
+def lyapunov_parts(*, e1, e1_dot, e2, e2_dot, e3, e3_dot, weights, I_h, m, rho, B1, B2, B3,
+                   d0_tilde, dL_tilde, d_tilde) -> dict[str, np.ndarray]:
+    """V1, V2, V3, V_ob and V = their sum.
+
+    Field arrays (``e3``, ``e3_dot``, ``B3``, ``d_tilde``) have the field nodes on their last
+    axis; ``weights`` are the nodes' quadrature weights (m).  Units: J-like (the paper's V
+    mixes units; each part is reported as computed).
+    """
+    V1 = channel_V(e1, e1_dot, I_h, B1)
+    V2 = channel_V(e2, e2_dot, m, B2)
+    V3 = channel_V(e3, e3_dot, rho, B3) @ weights
+    Vob = 0.5 * (np.asarray(d0_tilde) ** 2 + np.asarray(dL_tilde) ** 2 + (np.asarray(d_tilde) ** 2) @ weights)
+    return {"V1": V1, "V2": V2, "V3": V3, "V_ob": Vob, "V": V1 + V2 + V3 + Vob}
+
+
+def decay_rate_bound(gains, params) -> float:
+    """The largest lambda allowed by eq. (38): min(2 mu1/I_h, 2 mu3/m, 2 mu5/rho, 2, 2 k_i - 2/gamma_i).
+
+    ``2 mu3 / m`` is omitted when m = 0 (no tip channel).
+    """
+    g, p = gains, params
+    cands = [2 * g.mu1 / p.I_h, 2 * g.mu5 / p.rho, 2.0,
+             2 * g.k1 - 2 / g.gamma1, 2 * g.k2 - 2 / g.gamma2, 2 * g.k3 - 2 / g.gamma3]
+    if p.m > 0:
+        cands.append(2 * g.mu3 / p.m)
+    return float(min(cands))

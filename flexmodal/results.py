@@ -1,0 +1,104 @@
+"""Simulation results: named signals with units, saved and reloaded as data.
+
+A :class:`SimulationResult` holds time series (``t`` plus scalar signals), fields on the
+uniform output grid ``x_out`` (deflection and rate), fields on the plant's field nodes
+``x_nodes`` (distributed control, disturbance, estimate, error, barrier margins) and
+metadata (scenario, package version, status, violation report, wall time).  Files are
+``.npz`` (arrays) with the metadata as a JSON string inside, so one file is complete.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["SimulationResult", "UNITS", "load_result"]
+
+#: Units of every signal a result may hold.
+UNITS: dict[str, str] = {
+    "t": "s", "x_out": "m", "x_nodes": "m",
+    "theta": "rad", "theta_dot": "rad/s", "theta_ddot": "rad/s^2",
+    "w_tip": "m", "w_t_tip": "m/s", "w_max": "m",
+    "u0": "N m", "uL": "N", "d0": "N m", "dL": "N",
+    "d0_hat": "N m", "dL_hat": "N", "d0_tilde": "N m", "dL_tilde": "N",
+    "margin_B1": "rad", "margin_B2": "m", "margin_B3": "m",
+    "V1": "1", "V2": "1", "V3": "1", "V_ob": "1", "V": "1",
+    "w": "m", "w_t": "m/s", "margin_B3_out": "m",
+    "u": "N/m", "d": "N/m", "d_hat": "N/m", "d_tilde": "N/m", "margin_B3_nodes": "m",
+    "u_max": "N/m",
+}
+
+#: Scalar time series, in a stable order.
+SCALARS = ("theta", "theta_dot", "theta_ddot", "w_tip", "w_t_tip", "w_max", "u0", "uL", "u_max",
+           "d0", "dL", "d0_hat", "dL_hat", "d0_tilde", "dL_tilde", "margin_B1", "margin_B2",
+           "margin_B3", "V1", "V2", "V3", "V_ob", "V")
+#: Fields sampled on x_out, shape (n_t, n_x_out).
+OUT_FIELDS = ("w", "w_t", "margin_B3_out")
+#: Fields sampled on x_nodes, shape (n_t, n_nodes).
+NODE_FIELDS = ("u", "d", "d_hat", "d_tilde", "margin_B3_nodes")
+
+
+@dataclass(eq=False)
+class SimulationResult:
+    """Named signals of one simulation.
+
+    Attributes
+    ----------
+    signals : dict of str to ndarray
+        ``t``, ``x_out``, ``x_nodes`` and every name in ``SCALARS``, ``OUT_FIELDS`` and
+        ``NODE_FIELDS`` (units in :data:`UNITS`).
+    meta : dict
+        ``status`` ("ok", "barrier_violated", "non_finite"), ``violation`` (time, bound,
+        margin) or None, ``message``, ``scenario`` (dict), ``version``, ``plant``, ``n_modes``,
+        ``wall_time_s``, ``nfev``.
+    """
+
+    signals: dict[str, np.ndarray]
+    meta: dict = field(default_factory=dict)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.signals[name]
+
+    @property
+    def t(self) -> np.ndarray:
+        """Sample times, s."""
+        return self.signals["t"]
+
+    @property
+    def status(self) -> str:
+        """How the run ended."""
+        return self.meta.get("status", "ok")
+
+    def units(self, name: str) -> str:
+        """Unit of a signal."""
+        return UNITS[name]
+
+    def save(self, path: str | Path) -> Path:
+        """Write ``path`` (``.npz``) holding every signal and the metadata (JSON)."""
+        path = Path(path)
+        if path.suffix != ".npz":
+            path = path.with_suffix(".npz")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        meta = json.dumps({**self.meta, "units": {k: UNITS[k] for k in self.signals}})
+        np.savez_compressed(path, __meta__=np.array(meta), **self.signals)
+        return path
+
+    def to_timeresponse(self, signals: tuple[str, ...] = ("theta", "theta_dot", "w_tip", "u0", "uL")):
+        """The scalar signals as a ``control.TimeResponseData`` (outputs named as here)."""
+        import control
+
+        y = np.vstack([self.signals[s] for s in signals])
+        return control.TimeResponseData(self.t, y, output_labels=list(signals),
+                                        title=f"flexmodal {self.meta.get('plant', '')}")
+
+
+def load_result(path: str | Path) -> SimulationResult:
+    """Read a result written by :meth:`SimulationResult.save`."""
+    with np.load(Path(path), allow_pickle=False) as f:
+        meta = json.loads(str(f["__meta__"]))
+        signals = {k: f[k] for k in f.files if k != "__meta__"}
+    meta.pop("units", None)
+    return SimulationResult(signals, meta)

@@ -1,0 +1,172 @@
+"""A complete simulation scenario: plant, laws, disturbances, initial state, solver.
+
+:func:`paper_scenario` is section 5 of the paper; :mod:`flexmodal.scenario_file` reads and
+writes scenarios as TOML.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._validate import check_int, check_real
+from .bounds import Bounds, paper_bounds
+from .disturbances import Disturbances, paper_disturbances
+from .gains import PAPER_GAINS, Gains
+from .params import PAPER_BEAM, BeamParams
+
+__all__ = ["InitialConditions", "SolverSettings", "Scenario", "paper_scenario", "PLANTS", "THETA_DDOT"]
+
+PLANTS = ("modal", "fd")
+THETA_DDOT = ("true", "estimate")
+METHODS = ("DOP853", "RK45", "Radau", "BDF", "LSODA", "rk4")
+
+
+@dataclass(frozen=True, eq=False)
+class InitialConditions:
+    """Initial state: hub angle (rad) and rate (rad/s), deflection w(x,0) (m) and rate (m/s).
+
+    ``w0`` / ``w_t0`` are vectorised callables of x or None (zero).  The observer estimates
+    start at ``d0_hat``, ``dL_hat`` and ``d_hat`` (paper: 0).
+    """
+
+    theta: float = 0.2
+    theta_dot: float = 0.0
+    w0: Callable[[np.ndarray], np.ndarray] | None = field(default=None, repr=False)
+    w_t0: Callable[[np.ndarray], np.ndarray] | None = field(default=None, repr=False)
+    d0_hat: float = 0.0
+    dL_hat: float = 0.0
+    d_hat: float = 0.0
+    sources: dict[str, str] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for name in ("theta", "theta_dot", "d0_hat", "dL_hat", "d_hat"):
+            object.__setattr__(self, name, check_real(name, getattr(self, name)))
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """Time integration.
+
+    Parameters
+    ----------
+    method : str
+        ``"DOP853"`` (default: explicit Runge-Kutta 8(5,3); the closed loop is not stiff
+        because the laws cancel the bending stiffness), another ``solve_ivp`` method, or
+        ``"rk4"`` (classical fixed step, the FD paper setting).
+    rtol, atol : float
+        Tolerances of adaptive methods.
+    dt : float or None
+        Fixed step of ``"rk4"``, s.
+    dt_out : float
+        Output sampling interval, s.
+    n_x_out : int
+        Number of points of the uniform output grid on [0, L].
+    barrier_tol : float
+        Stop when a margin B - |e| falls below ``barrier_tol * B`` ("about to cross").
+    """
+
+    method: str = "DOP853"
+    rtol: float = 1e-8
+    atol: float = 1e-10
+    dt: float | None = None
+    dt_out: float = 0.01
+    n_x_out: int = 51
+    barrier_tol: float = 1e-3
+
+    def __post_init__(self) -> None:
+        if self.method not in METHODS:
+            raise ValueError(f"solver method must be one of {', '.join(METHODS)}, got {self.method!r}")
+        object.__setattr__(self, "rtol", check_real("rtol", self.rtol, lo=1e-14, hi=1e-1))
+        object.__setattr__(self, "atol", check_real("atol", self.atol, lo=0.0, lo_open=True))
+        if self.dt is not None:
+            object.__setattr__(self, "dt", check_real("dt", self.dt, lo=0.0, lo_open=True))
+        if self.method == "rk4" and self.dt is None:
+            raise ValueError("solver method 'rk4' needs a fixed step dt")
+        object.__setattr__(self, "dt_out", check_real("dt_out", self.dt_out, lo=0.0, lo_open=True))
+        object.__setattr__(self, "n_x_out", check_int("n_x_out", self.n_x_out, lo=2))
+        object.__setattr__(self, "barrier_tol", check_real("barrier_tol", self.barrier_tol, lo=0.0, hi=0.5))
+
+
+@dataclass(frozen=True, eq=False)
+class Scenario:
+    """Everything a simulation needs.
+
+    Parameters
+    ----------
+    beam : BeamParams
+    gains : Gains
+    bounds : Bounds
+    disturbances : Disturbances
+    initial : InitialConditions
+    theta_d : float
+        Desired joint angle, rad.
+    t_final : float
+        Horizon, s, > 0.
+    n_modes : int
+        Modes of the Galerkin plant, >= 1.
+    plant : str
+        ``"modal"`` or ``"fd"``.
+    dx : float
+        Grid step of the FD plant, m.
+    theta_ddot : str
+        ``"true"`` (the plant's joint acceleration, algebraic loop solved exactly) or
+        ``"estimate"`` (causal: ``(EI w_xx(0) + u0 + d0_hat) / I_h`` from eq. 1).
+    solver : SolverSettings
+    """
+
+    beam: BeamParams = PAPER_BEAM
+    gains: Gains = PAPER_GAINS
+    bounds: Bounds = field(default_factory=paper_bounds)
+    disturbances: Disturbances = field(default_factory=paper_disturbances)
+    initial: InitialConditions = field(default_factory=InitialConditions)
+    theta_d: float = 0.5
+    t_final: float = 20.0
+    n_modes: int = 8
+    plant: str = "modal"
+    dx: float = 0.1
+    theta_ddot: str = "true"
+    solver: SolverSettings = field(default_factory=SolverSettings)
+    name: str = "custom"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "theta_d", check_real("theta_d", self.theta_d))
+        object.__setattr__(self, "t_final", check_real("t_final", self.t_final, lo=0.0, lo_open=True))
+        object.__setattr__(self, "n_modes", check_int("n_modes", self.n_modes, lo=1, hi=400))
+        object.__setattr__(self, "dx", check_real("dx", self.dx, lo=0.0, lo_open=True))
+        if self.plant not in PLANTS:
+            raise ValueError(f"plant must be one of {', '.join(PLANTS)}, got {self.plant!r}")
+        if self.theta_ddot not in THETA_DDOT:
+            raise ValueError(f"theta_ddot must be one of {', '.join(THETA_DDOT)}, got {self.theta_ddot!r}")
+        self.bounds.validate(self.beam.L)
+
+    def to_dict(self) -> dict[str, object]:
+        """Serializable description (for results metadata)."""
+        from dataclasses import asdict
+
+        ini = self.initial
+        return {
+            "name": self.name,
+            "beam": self.beam.to_dict(),
+            "gains": self.gains.to_dict(),
+            "bounds": self.bounds.to_dict(),
+            "disturbances": self.disturbances.to_dict(),
+            "initial": {"theta": ini.theta, "theta_dot": ini.theta_dot, "d0_hat": ini.d0_hat,
+                        "dL_hat": ini.dL_hat, "d_hat": ini.d_hat, **ini.sources},
+            "theta_d": self.theta_d,
+            "t_final": self.t_final,
+            "n_modes": self.n_modes,
+            "plant": self.plant,
+            "dx": self.dx,
+            "theta_ddot": self.theta_ddot,
+            "solver": asdict(self.solver),
+        }
+
+
+def paper_scenario(**changes) -> Scenario:
+    """Section 5 of the paper (20 s horizon, 8 modes, modal plant); keyword overrides allowed."""
+    from dataclasses import replace
+
+    return replace(Scenario(name="paper"), **changes)

@@ -1,0 +1,47 @@
+"""The JSON summary of a simulation (what ``flexmodal simulate --json`` prints)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .results import SimulationResult
+
+__all__ = ["summarize", "DEFAULT_SAMPLE_TIMES"]
+
+DEFAULT_SAMPLE_TIMES = (0.0, 1.0, 2.0, 5.0, 10.0, 20.0)
+
+
+def summarize(result: SimulationResult, sample_times=DEFAULT_SAMPLE_TIMES) -> dict:
+    """Summary with keys ``status``, ``violation``, ``samples``, ``margins``, ``peaks``,
+    ``estimation_error_after_2s``, ``n_modes``, ``plant``, ``wall_time_s`` (SI units)."""
+    s = result.signals
+    t = s["t"]
+    ts = [float(x) for x in sample_times if x <= t[-1] + 1e-9]
+    late = t >= 2.0
+    err = {}
+    for key, name in (("d0", "d0_tilde"), ("dL", "dL_tilde"), ("d", "d_tilde")):
+        err[key] = float(np.abs(s[name][late]).max()) if np.any(late) else None
+    return {
+        "status": result.status,
+        "violation": result.meta.get("violation"),
+        "message": result.meta.get("message"),
+        "samples": {
+            "t": ts,
+            "theta": [float(np.interp(x, t, s["theta"])) for x in ts],
+            "w_tip": [float(np.interp(x, t, s["w_tip"])) for x in ts],
+            "w_max": [float(np.interp(x, t, s["w_max"])) for x in ts],
+        },
+        "margins": {"B1": float(s["margin_B1"].min()), "B2": float(s["margin_B2"].min()),
+                    "B3": float(s["margin_B3"].min())},
+        "peaks": {"u0": float(np.abs(s["u0"]).max()), "uL": float(np.abs(s["uL"]).max()),
+                  "u": float(np.abs(s["u"]).max())},
+        "estimation_error_after_2s": err,
+        "n_modes": result.meta.get("n_modes"),
+        "plant": result.meta.get("plant"),
+        "theta_ddot": result.meta.get("scenario", {}).get("theta_ddot"),
+        "t_final_reached": float(t[-1]),
+        "wall_time_s": float(result.meta.get("wall_time_s", float("nan"))),
+        "nfev": result.meta.get("nfev"),
+        "units": {"t": "s", "theta": "rad", "w_tip": "m", "w_max": "m", "B1": "rad", "B2": "m", "B3": "m",
+                  "u0": "N m", "uL": "N", "u": "N/m", "d0": "N m", "dL": "N", "d": "N/m"},
+    }
