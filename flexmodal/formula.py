@@ -115,7 +115,20 @@ class Node:
         raise NotImplementedError
 
     def compile(self) -> Evaluator:
-        """Return a closure ``f(t, x)`` that evaluates this subtree with numpy."""
+        """Return a closure ``f(t, x)`` that evaluates this subtree with numpy.
+
+        A subtree without variables is evaluated once, here, and becomes a
+        constant.  Constants are numpy float64 scalars both here and at call time,
+        so folding does not change a single bit of the result.
+        """
+        build = self._build()
+        if isinstance(self, Number) or self.variables():
+            return build
+        with np.errstate(all="ignore"):
+            value = build(None, None)
+        return lambda t, x: value
+
+    def _build(self) -> Evaluator:
         raise NotImplementedError
 
 
@@ -129,7 +142,7 @@ class Number(Node):
     def variables(self) -> frozenset[str]:
         return frozenset()
 
-    def compile(self) -> Evaluator:
+    def _build(self) -> Evaluator:
         # A numpy scalar, so that constant arithmetic follows numpy rules (inf/nan
         # instead of ZeroDivisionError, OverflowError or complex results).
         value = np.float64(self.value)
@@ -145,7 +158,7 @@ class Variable(Node):
     def variables(self) -> frozenset[str]:
         return frozenset({self.name})
 
-    def compile(self) -> Evaluator:
+    def _build(self) -> Evaluator:
         if self.name == "t":
             return lambda t, x: t
         return lambda t, x: x
@@ -160,7 +173,7 @@ class Negate(Node):
     def variables(self) -> frozenset[str]:
         return self.operand.variables()
 
-    def compile(self) -> Evaluator:
+    def _build(self) -> Evaluator:
         f = self.operand.compile()
         return lambda t, x: -f(t, x)
 
@@ -175,7 +188,7 @@ class Power(Node):
     def variables(self) -> frozenset[str]:
         return self.base.variables() | self.exponent.variables()
 
-    def compile(self) -> Evaluator:
+    def _build(self) -> Evaluator:
         f, g = self.base.compile(), self.exponent.compile()
         return lambda t, x: f(t, x) ** g(t, x)
 
@@ -190,7 +203,7 @@ class Call(Node):
     def variables(self) -> frozenset[str]:
         return self.argument.variables()
 
-    def compile(self) -> Evaluator:
+    def _build(self) -> Evaluator:
         fn, g = FUNCTIONS[self.function], self.argument.compile()
         return lambda t, x: fn(g(t, x))
 
@@ -212,9 +225,20 @@ class Chain(Node):
             out |= node.variables()
         return out
 
-    def compile(self) -> Evaluator:
-        f = self.first.compile()
-        ops = tuple((_BINARY[op], node.compile()) for op, node in self.rest)
+    def _build(self) -> Evaluator:
+        # Fold a constant prefix (``0.1*pi*t`` -> ``0.314...*t``): left-associative,
+        # so this is exactly what the unfolded chain computes first.
+        first, rest = self.first, list(self.rest)
+        n_const = 0
+        if not first.variables():
+            while n_const < len(rest) and not rest[n_const][1].variables():
+                n_const += 1
+        if 0 < n_const < len(rest):  # (an all-constant chain is folded by compile())
+            first, rest = Chain(first, tuple(rest[:n_const])), rest[n_const:]
+        f = first.compile()
+        if not rest:
+            return f
+        ops = tuple((_BINARY[op], node.compile()) for op, node in rest)
         if len(ops) == 1:
             ((op, g),) = ops
             return lambda t, x: op(f(t, x), g(t, x))
@@ -490,10 +514,14 @@ class Formula:
         """True if the formula uses no variable."""
         return not self.variables_used
 
-    def _arg(self, var: str, value: Any) -> np.ndarray | None:
+    def _arg(self, var: str, value: Any) -> np.float64 | np.ndarray | None:
         if var in self.variables:
             if value is None:
                 raise TypeError(f"formula {self.name!r} needs a value for {var!r}")
+            if isinstance(value, float | int):  # fast path: a numpy scalar, not a 0-d array
+                # (np.float64, not float: Python floats raise on 1/0 and go complex on
+                # (-8)**(1/3), numpy scalars give inf/nan, which are then reported.)
+                return np.float64(value)
             return np.asarray(value, dtype=np.float64)
         if value is not None:
             raise TypeError(
@@ -526,9 +554,15 @@ class Formula:
             If a variable is missing or not allowed.
         """
         tv, xv = self._arg("t", t), self._arg("x", x)
-        if tv is None or xv is None:
-            given = tv if xv is None else xv
-            shape = () if given is None else given.shape
+        t_arr, x_arr = isinstance(tv, np.ndarray), isinstance(xv, np.ndarray)
+        if not (t_arr or x_arr):  # scalars (or unused): float arithmetic, cheap checks
+            with np.errstate(all="ignore"):
+                value = self._evaluate(tv, xv)
+            if not math.isfinite(value):
+                self._raise_non_finite(np.asarray(value, dtype=np.float64), (), tv, xv)
+            return np.asarray(value, dtype=np.float64)
+        if not (t_arr and x_arr):
+            shape = (tv if t_arr else xv).shape
         else:
             try:
                 shape = np.broadcast_shapes(tv.shape, xv.shape)
