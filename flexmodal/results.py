@@ -91,7 +91,7 @@ class SimulationResult:
         import control
 
         y = np.vstack([self.signals[s] for s in signals])
-        return control.TimeResponseData(self.t, y, output_labels=list(signals),
+        return control.TimeResponseData(self.t, y, output_labels=list(signals), issiso=False,
                                         title=f"flexmodal {self.meta.get('plant', '')}")
 
 
