@@ -31,7 +31,7 @@ def test_hub_observer_error_is_exponential_up_to_a_shrinking_truncation_residual
     """d_tilde0(t) = d_tilde0(0) exp(-k1 t) on a plant satisfying eq. (1) exactly.  The modal
     plant satisfies (1) only up to a Parseval tail, so the deviation must be small and shrink."""
     dev = []
-    for N, r in const_runs.items():
+    for r in const_runs.values():
         t = r["t"]
         dev.append(np.abs(r["d0_tilde"] - 0.2 * np.exp(-15.0 * t)).max())
     # measured 1.5e-4, 2.9e-5, 6.1e-6: ~N^-2.3
