@@ -9,6 +9,7 @@ import numpy as np
 from . import __version__
 from .closedloop import ClosedLoop, NonFiniteSignalError
 from .integrate import integrate
+from .lyapunov import lyapunov_parts
 from .measurements import Plant
 from .results import SimulationResult
 from .scenario import Scenario
@@ -94,20 +95,25 @@ def collect(loop: ClosedLoop, t: np.ndarray, Y: np.ndarray) -> SimulationResult:
     B3_out = sc.bounds.B3_at(x_out)
     nt = t.size
     sig: dict[str, np.ndarray] = {"t": t, "x_out": x_out, "x_nodes": loop.x.copy()}
-    scal = {k: np.empty(nt) for k in ("theta", "theta_dot", "theta_ddot", "w_tip", "w_t_tip", "u0", "uL",
-                                       "u_max", "d0", "dL", "d0_hat", "dL_hat", "V1", "V2", "V3", "V_ob",
-                                       "V")}
-    nodes = {k: np.empty((nt, loop.nq)) for k in ("u", "d", "d_hat")}
+    names = ("theta", "theta_dot", "theta_ddot", "w_tip", "w_t_tip", "u0", "uL", "u_max", "d0", "dL",
+             "d0_hat", "dL_hat")
+    scal = {k: np.empty(nt) for k in names}
+    nodes = {k: np.empty((nt, loop.nq)) for k in ("u", "d", "d_hat", "w_nodes", "w_t_nodes")}
     for i in range(nt):
         meas, est, ctrl, (d0, dL, d), a, _ = loop.evaluate(float(t[i]), Y[i])
-        V = loop.lyapunov(float(t[i]), Y[i])
-        vals = {"theta": meas.theta, "theta_dot": meas.theta_dot, "theta_ddot": a, "w_tip": meas.w_L,
-                "w_t_tip": meas.w_t_L, "u0": ctrl.u0, "uL": ctrl.uL, "u_max": np.abs(ctrl.u).max(),
-                "d0": d0, "dL": dL, "d0_hat": est.d0, "dL_hat": est.dL, **V}
-        for k, v in vals.items():
+        vals = (meas.theta, meas.theta_dot, a, meas.w_L, meas.w_t_L, ctrl.u0, ctrl.uL, np.abs(ctrl.u).max(),
+                d0, dL, est.d0, est.dL)
+        for k, v in zip(names, vals, strict=True):
             scal[k][i] = v
-        nodes["u"][i], nodes["d"][i], nodes["d_hat"][i] = ctrl.u, d, est.d
+        for k, v in zip(nodes, (ctrl.u, d, est.d, meas.w, meas.w_t), strict=True):
+            nodes[k][i] = v
+    w_nodes, w_t_nodes = nodes.pop("w_nodes"), nodes.pop("w_t_nodes")
     sig.update(scal)
+    sig.update(lyapunov_parts(
+        e1=scal["theta"] - sc.theta_d, e1_dot=scal["theta_dot"], e2=scal["w_tip"], e2_dot=scal["w_t_tip"],
+        e3=w_nodes, e3_dot=w_t_nodes, weights=loop.weights, I_h=sc.beam.I_h, m=sc.beam.m, rho=sc.beam.rho,
+        B1=sc.bounds.B1, B2=sc.bounds.B2, B3=loop.B3_nodes, d0_tilde=scal["d0"] - scal["d0_hat"],
+        dL_tilde=scal["dL"] - scal["dL_hat"], d_tilde=nodes["d"] - nodes["d_hat"]))
     sig["d0_tilde"] = sig["d0"] - sig["d0_hat"]
     sig["dL_tilde"] = sig["dL"] - sig["dL_hat"]
     sig.update(nodes)
@@ -115,7 +121,6 @@ def collect(loop: ClosedLoop, t: np.ndarray, Y: np.ndarray) -> SimulationResult:
     w, w_t = loop.plant.field(Y[:, : loop.ns].T, x_out)
     sig["w"], sig["w_t"] = w.T, w_t.T
     sig["w_max"] = np.abs(sig["w"]).max(axis=1)
-    w_nodes = np.array([loop.plant.measure(Y[i, : loop.ns]).w for i in range(nt)])
     sig["margin_B3_nodes"] = loop.B3_nodes[None, :] - np.abs(w_nodes)
     sig["margin_B3_out"] = B3_out[None, :] - np.abs(sig["w"])
     sig["margin_B1"] = sc.bounds.B1 - np.abs(sig["theta"] - sc.theta_d)

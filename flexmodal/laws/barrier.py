@@ -24,6 +24,8 @@ nodes are interior Gauss nodes); the FD plant's root node is fixed by the bounda
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 __all__ = ["barrier_log", "barrier_ratio", "channel"]
@@ -52,6 +54,24 @@ def barrier_log(e: np.ndarray, B: np.ndarray) -> np.ndarray:
     with np.errstate(divide="ignore", invalid="ignore"):
         lam = np.log(2.0) - np.log1p(-(e * e) / (B * B))
     return np.where((B == 0.0) & (e == 0.0), _LN2, lam)
+
+
+def _terms(e, B):
+    """(Lam, 1/(B^2 - e^2)) with the root limits; a math fast path for scalars (hub, tip)."""
+    if type(e) is float and type(B) is float:
+        if B == 0.0 and e == 0.0:
+            return _LN2, 0.0
+        den = B * B - e * e
+        if den <= 0.0:
+            return math.inf, math.inf
+        return _LN2 - math.log1p(-(e * e) / (B * B)), 1.0 / den
+    B = np.asarray(B, dtype=float)
+    if B.size and B.min() > 0.0:  # no clamped-root node: one pass, no masking
+        e2 = e * e
+        B2 = B * B
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return _LN2 - np.log1p(-e2 / B2), 1.0 / (B2 - e2)
+    return barrier_log(e, B), barrier_ratio(e, B)
 
 
 def channel(
@@ -83,10 +103,7 @@ def channel(
     ndarray
         The channel force (N m, N or N/m).
     """
-    e = np.asarray(e, dtype=float)
-    e_dot = np.asarray(e_dot, dtype=float)
     S = e + e_dot
-    lam = barrier_log(e, B)
-    r = barrier_ratio(e, B)
+    lam, r = _terms(e, B)
     return (-d_hat - inertia * e_dot - e - mu_a * S - mu_b * S * lam
             - (e + 0.5 * S * e * e * r + inertia * S * e * e_dot * r) / lam)

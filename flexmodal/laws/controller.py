@@ -60,13 +60,14 @@ class BarrierController:
         """u0, eq. (24), N m."""
         p, g = self.params, self.gains
         e1 = meas.theta - self.theta_d
-        return float(-p.EI * meas.w_xx_0 + channel(e1, meas.theta_dot, d0_hat, p.I_h, g.mu1, g.mu2, self.B1))
+        return float(-p.EI * meas.w_xx_0
+                     + channel(float(e1), float(meas.theta_dot), d0_hat, p.I_h, g.mu1, g.mu2, self.B1))
 
     def tip_force(self, meas: Measurements, dL_hat: float, theta_ddot: float) -> float:
         """uL, eq. (25), N."""
         p, g = self.params, self.gains
         return float(p.m * p.L * theta_ddot - p.EI * meas.w_xxx_L
-                     + channel(meas.w_L, meas.w_t_L, dL_hat, p.m, g.mu3, g.mu4, self.B2))
+                     + channel(float(meas.w_L), float(meas.w_t_L), dL_hat, p.m, g.mu3, g.mu4, self.B2))
 
     def distributed_force(self, meas: Measurements, d_hat: np.ndarray, theta_ddot: float,
                           B3_nodes: np.ndarray) -> np.ndarray:
