@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .laws.controller import BarrierController, ControlOutput
+from .laws.controller import BarrierController, ControlOutput, theta_ddot_estimate
 from .laws.observer import DisturbanceObserver, Estimates
 from .lyapunov import lyapunov_parts
 from .measurements import Measurements, Plant
@@ -112,8 +112,7 @@ class ClosedLoop:
         ctrl = self.controller
         u0 = ctrl.hub_torque(meas, est.d0)
         if self._estimate:
-            beam = self.scenario.beam
-            a = (beam.EI * meas.w_xx_0 + u0 + est.d0) / beam.I_h
+            a = theta_ddot_estimate(self.scenario.beam, meas.w_xx_0, u0, est.d0)
             uL = ctrl.tip_force(meas, est.dL, a)
             u = ctrl.distributed_force(meas, est.d, a, self.B3_nodes)
             ydot = p.rhs(y, u0 + d0, uL + dL, u + d)

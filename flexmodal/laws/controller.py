@@ -22,7 +22,15 @@ from ..params import BeamParams
 from .barrier import channel
 from .observer import Estimates
 
-__all__ = ["BarrierController", "ControlOutput"]
+__all__ = ["BarrierController", "ControlOutput", "theta_ddot_estimate"]
+
+
+def theta_ddot_estimate(params: BeamParams, w_xx_0, u0, d0_hat):
+    """Causal joint acceleration from eq. (1) with the observer's estimate: (EI w_xx(0) + u0 + d0_hat)/I_h.
+
+    Units rad/s^2.  Its error is (d0 - d0_hat + r)/I_h, r the plant's reaction-form residual.
+    """
+    return (params.EI * w_xx_0 + u0 + d0_hat) / params.I_h
 
 
 @dataclass(frozen=True, eq=False)
