@@ -13,9 +13,13 @@ Configurations
 ``REFINED_FD``
     dx = 0.025 m, dt = 5e-5 s, RK4 (stability limit 1.40e-4 s for the paper beam).
 ``MOL_FD``
-    dx = 0.0125 m, method of lines with :func:`scipy.integrate.solve_ivp` (``Radau``
-    with the constant sparse Jacobian, rtol 1e-8, atol 1e-10); ``dt`` is only the output
-    sampling interval.  See ``docs/fd-plant.md`` for why Radau rather than DOP853.
+    dx = 0.0125 m, method of lines with :func:`scipy.integrate.solve_ivp` (``DOP853``,
+    rtol 1e-8, atol 1e-10); ``dt`` is only the output sampling interval.  The spectrum is
+    purely imaginary (+- i omega_k, omega_max ~ 4 sqrt(EI/rho)/dx^2): an implicit solver
+    buys nothing unless it may damp the high modes, and at these tolerances it must
+    resolve them anyway.  Measured on 1 s of free vibration (``docs/fd-plant.md``):
+    DOP853 needs ~4x fewer evaluations and ~10x less time than Radau with the sparse
+    Jacobian.
 """
 
 from __future__ import annotations
@@ -64,7 +68,7 @@ class FDConfig:
     method: str = "rk4"
     rtol: float = 1e-8
     atol: float = 1e-10
-    ivp_method: str = "Radau"
+    ivp_method: str = "DOP853"
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "dx", check_real("dx", self.dx, lo=0.0, lo_open=True))
@@ -81,5 +85,5 @@ class FDConfig:
 PAPER_FD = FDConfig(dx=0.1, dt=1e-4, method="rk4")
 #: Four times finer grid, RK4 at half the paper's step (limit 1.40e-4 s for PAPER_BEAM).
 REFINED_FD = FDConfig(dx=0.025, dt=5e-5, method="rk4")
-#: Method of lines on a fine grid with tolerance control (Radau, sparse Jacobian).
-MOL_FD = FDConfig(dx=0.0125, dt=1e-3, method="solve_ivp", rtol=1e-8, atol=1e-10, ivp_method="Radau")
+#: Method of lines on a fine grid with tolerance control (explicit DOP853).
+MOL_FD = FDConfig(dx=0.0125, dt=1e-3, method="solve_ivp", rtol=1e-8, atol=1e-10, ivp_method="DOP853")
