@@ -444,7 +444,8 @@ class FDPlant:
         out = []
         for blk in (y[1 : n + 1], y[n + 2 :]):
             vals = np.concatenate([np.zeros((1, *blk.shape[1:])), blk], axis=0)
-            spl = CubicSpline(self.x_grid, vals, axis=0, bc_type=((1, 0.0), (2, 0.0)))
+            zero = np.zeros(blk.shape[1:])
+            spl = CubicSpline(self.x_grid, vals, axis=0, bc_type=((1, zero), (2, zero)))
             out.append(spl(x, k))
         return out[0], out[1]
 
