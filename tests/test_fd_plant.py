@@ -279,8 +279,8 @@ def test_solve_ivp_matches_rk4(plant):
     y0 = plant.initial_state(0.0, 0.0, w0=lambda x: 0.05 * (3 * x**2 - x**3) / 2)
     t, Y = mol.simulate(y0, 0.1)
     _, Yr = plant.simulate(y0, 0.1, every=100)
-    # RK4 at omega_max dt = 0.12: global error ~ (omega dt)^4 / 120 * omega t of the top mode
-    # amplitude (~1e-6 m here), and DOP853 at rtol 1e-10: both far below 1e-8 m
+    # RK4 phase error of the top mode: (omega_max dt)^5/120 per step = 2.4e-7, times 1000 steps
+    # and its ~1e-6 m amplitude: ~2e-10 m (observed 1.7e-10); DOP853 at rtol 1e-10 adds < 5e-11.
     assert np.abs(Y[1 : mol.n + 1] - Yr[1 : mol.n + 1]).max() < 1e-8
 
 

@@ -45,6 +45,7 @@ __all__ = [
     "energy_drift_vs_dt",
     "energy_drift_vs_dx",
     "ivp_cost",
+    "summary",
     "main",
 ]
 
@@ -189,6 +190,17 @@ def ivp_cost(
     return out
 
 
+def summary(params: BeamParams = PAPER_BEAM) -> dict[str, dict]:
+    """All quick studies (no ``ivp_cost``) as one dict, for ``flexmodal converge``; ~1 s."""
+    return {
+        "free_hub": frequency_convergence(params),
+        "clamped": frequency_convergence(params, clamped=True),
+        "stability": stability_table(params),
+        "energy_vs_dt": energy_drift_vs_dt(params),
+        "energy_vs_dx": energy_drift_vs_dx(params, cfl=0.25),
+    }
+
+
 def _fmt_freq(res: dict, title: str) -> str:
     k = res["exact"].size
     lines = [title, "exact omega (rad/s): " + " ".join(f"{w:.6g}" for w in res["exact"])]
@@ -200,8 +212,8 @@ def _fmt_freq(res: dict, title: str) -> str:
     return "\n".join(lines)
 
 
-def main() -> None:
-    """Print the tables of ``docs/fd-plant.md``."""
+def main(with_ivp: bool = True) -> None:
+    """Print the tables of ``docs/fd-plant.md`` (``with_ivp=False`` skips the ~1 min solve_ivp costs)."""
     print(_fmt_freq(frequency_convergence(), "Free-hub frequencies: relative error (omega_fd - exact)/exact"))
     print()
     print(_fmt_freq(frequency_convergence(clamped=True), "Clamped frequencies: relative error"))
@@ -227,7 +239,7 @@ def main() -> None:
             rate = f"{ex['rate'][j - 1]:.2f}" if j else ""
             print(f"  dx={dx:7.4g} m  dt={dt:9.3e} s  drift={d: .3e}  rate={rate:>5}  E0 err={e0: .3e}")
         print()
-    for dx in (0.025, 0.0125):
+    for dx in (0.025, 0.0125) if with_ivp else ():
         ic = ivp_cost(dx=dx)
         print(f"solve_ivp on 1 s free vibration, dx = {dx} m, rtol 1e-8, atol 1e-10")
         for j, m in enumerate(ic["method"]):
@@ -238,4 +250,6 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    import sys
+
+    main(with_ivp="--no-ivp" not in sys.argv[1:])
