@@ -25,9 +25,16 @@ def build_plant(scenario: Scenario) -> Plant:
         from .plant import galerkin_plant
 
         return galerkin_plant(scenario.beam, scenario.n_modes)
-    from verification.fd_plant import fd_plant  # the FD reference lives in verification/
+    from verification.fd_config import FDConfig  # the FD reference lives in verification/
+    from verification.fd_plant import fd_plant
 
-    return fd_plant(scenario.beam, scenario.dx)
+    s = scenario.solver
+    if s.method == "rk4":
+        config = FDConfig(dx=scenario.dx, dt=s.dt, method="rk4")
+    else:
+        config = FDConfig(dx=scenario.dx, dt=s.dt_out, method="solve_ivp", rtol=s.rtol, atol=s.atol,
+                          ivp_method=s.method)
+    return fd_plant(scenario.beam, config)
 
 
 def simulate(scenario: Scenario, plant: Plant | None = None, progress=None) -> SimulationResult:
