@@ -1,0 +1,512 @@
+"""Scenario files: a :class:`~flexmodal.scenario.Scenario` as commented TOML.
+
+A scenario file has the sections ``[simulation]``, ``[beam]``, ``[gains]``, ``[bounds]``,
+``[disturbances]``, ``[initial]`` and ``[solver]``; the ``[simulation]`` keys may also be
+given at the top level (before any section).  Every key is optional: a missing key takes
+the value of the paper's section 5 (:func:`~flexmodal.scenario.paper_scenario`), and a
+missing ``name`` is ``"custom"``.  ``flexmodal scenario show paper`` prints a complete file
+with the unit of every key.
+
+Formulas (``bounds.B3``, ``disturbances.*``, ``initial.w0``, ``initial.w_t0``) are strings
+in the restricted language of :mod:`flexmodal.formula` (never ``eval``); a plain number is
+accepted wherever a formula is.  The formula text is kept in the scenario's ``sources`` /
+``B3_source`` fields, so results carry it.
+
+Every problem is a one-line :class:`ValueError` that starts with the file name and names
+the key, e.g. ``scenario.toml: unknown key 'beam.EJ' (allowed: rho, L, EI, I_h, m)``.
+
+Examples
+--------
+>>> from flexmodal.scenario import paper_scenario
+>>> sc = parse_scenario('[gains]\\nk1 = 20\\n[disturbances]\\nd0 = "0.1*sin(t)"')
+>>> sc.gains.k1, sc.disturbances.sources["d0"], float(sc.disturbances.d0(0.0))
+(20.0, '0.1*sin(t)', 0.0)
+>>> parse_scenario(dump_scenario(paper_scenario())).to_dict() == paper_scenario().to_dict()
+True
+"""
+
+from __future__ import annotations
+
+import datetime
+import math
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
+from os import PathLike
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .bounds import paper_bounds
+from .disturbances import paper_disturbances
+from .formula import Formula, FormulaError, constant, parse_formula
+from .gains import PAPER_GAINS
+from .params import PAPER_BEAM
+from .scenario import InitialConditions, Scenario, SolverSettings
+
+__all__ = ["SECTIONS", "load_scenario", "parse_scenario", "scenario_from_dict", "dump_scenario"]
+
+
+# ------------------------------------------------------------------------------- format
+
+
+@dataclass(frozen=True)
+class _Key:
+    """One key of the format: its kind, its documentation and, for formulas, its variables."""
+
+    kind: str  # "number", "integer", "string" or "formula"
+    doc: str  # unit and meaning (the comment written by dump_scenario)
+    variables: tuple[str, ...] = ()
+    optional: bool = False  # may be unset (no default value): solver.dt, initial.w0, initial.w_t0
+
+
+_NUM, _INT, _STR = "number", "integer", "string"
+
+
+def _formula(variables: tuple[str, ...], doc: str, optional: bool = False) -> _Key:
+    return _Key("formula", doc, variables, optional)
+
+
+#: The format: section -> key -> description, in the order written by :func:`dump_scenario`.
+SECTIONS: dict[str, dict[str, _Key]] = {
+    "simulation": {
+        "name": _Key(_STR, "label of the scenario (kept in results)"),
+        "theta_d": _Key(_NUM, "rad, desired joint angle"),
+        "t_final": _Key(_NUM, "s, horizon, > 0"),
+        "plant": _Key(_STR, '"modal" (Galerkin, n_modes) or "fd" (finite differences, dx)'),
+        "n_modes": _Key(_INT, "modes of the modal plant, 1..400"),
+        "dx": _Key(_NUM, "m, grid step of the fd plant, > 0"),
+        "theta_ddot": _Key(_STR, '"true" (exact joint acceleration) or "estimate" (causal, eq. 1)'),
+    },
+    "beam": {
+        "rho": _Key(_NUM, "kg/m, mass per unit length, > 0"),
+        "L": _Key(_NUM, "m, beam length, > 0"),
+        "EI": _Key(_NUM, "N m^2, bending stiffness, > 0"),
+        "I_h": _Key(_NUM, "kg m^2, hub inertia, > 0"),
+        "m": _Key(_NUM, "kg, tip mass, >= 0"),
+    },
+    "gains": {
+        **{f"k{i}": _Key(_NUM, f"1/s, observer gain, {ch} channel (eq. 14), > 0")
+           for i, ch in ((1, "hub"), (2, "tip"), (3, "distributed"))},
+        **{f"mu{i}": _Key(_NUM, f"SI, controller gain of {law} (eq. {eq}), > 0")
+           for i, law, eq in ((1, "u0", 24), (2, "u0", 24), (3, "uL", 25), (4, "uL", 25),
+                              (5, "u(x)", 26), (6, "u(x)", 26))},
+        **{f"gamma{i}": _Key(_NUM, f"SI, Young's-inequality weight (eqs. 36, {38 + i}), > 0")
+           for i in (1, 2, 3)},
+    },
+    "bounds": {
+        "B1": _Key(_NUM, "rad, bound on |theta - theta_d|, > 0"),
+        "B2": _Key(_NUM, "m, bound on |w(L)|, > 0"),
+        "B3": _formula(("x",), "m, bound on |w(x)|, formula in x, > 0 on (0, L]"),
+    },
+    "disturbances": {
+        "d0": _formula(("t",), "N m, hub torque disturbance, formula in t"),
+        "dL": _formula(("t",), "N, tip force disturbance, formula in t"),
+        "d": _formula(("x", "t"), "N/m, distributed disturbance, formula in x and t"),
+    },
+    "initial": {
+        "theta": _Key(_NUM, "rad, joint angle theta(0)"),
+        "theta_dot": _Key(_NUM, "rad/s, joint rate"),
+        "w0": _formula(("x",), "m, deflection w(x, 0), formula in x", optional=True),
+        "w_t0": _formula(("x",), "m/s, deflection rate w_t(x, 0), formula in x", optional=True),
+        "d0_hat": _Key(_NUM, "N m, observer estimate of d0 at t = 0"),
+        "dL_hat": _Key(_NUM, "N, observer estimate of dL at t = 0"),
+        "d_hat": _Key(_NUM, "N/m, observer estimate of d (uniform) at t = 0"),
+    },
+    "solver": {
+        "method": _Key(_STR, '"DOP853", "RK45", "Radau", "BDF", "LSODA" or "rk4" (fixed step dt)'),
+        "rtol": _Key(_NUM, "relative tolerance of adaptive methods"),
+        "atol": _Key(_NUM, "absolute tolerance of adaptive methods"),
+        "dt": _Key(_NUM, 's, fixed step of "rk4"', optional=True),
+        "dt_out": _Key(_NUM, "s, output sampling interval"),
+        "n_x_out": _Key(_INT, "points of the output grid on [0, L], >= 2"),
+        "barrier_tol": _Key(_NUM, "stop when a margin B - |e| < barrier_tol * B, in [0, 0.5]"),
+    },
+}
+
+_HEADER = """\
+# flexmodal scenario file (TOML).  Units are SI; every key is optional and a missing key
+# takes the value of the paper's section 5.  The [simulation] keys may also be given at
+# the top level.  Formulas are strings of numbers, + - * / ** ( ), pi, the functions
+# sin cos exp tanh sqrt abs and the variables named in the comment (t in s, x in m);
+# a plain number is accepted wherever a formula is.
+"""
+
+
+# ------------------------------------------------------------------------------- reading
+
+
+def load_scenario(path: str | PathLike[str]) -> Scenario:
+    """Read a scenario file.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The TOML file.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ValueError
+        If the file cannot be read, is not UTF-8 or not TOML, or any key is unknown, of the
+        wrong type or has an invalid value; the one-line message starts with ``path``.
+    """
+    origin = str(path)
+    try:
+        data = Path(path).read_bytes()
+    except IsADirectoryError:
+        raise ValueError(f"{origin}: cannot read scenario file: is a directory") from None
+    except OSError as exc:
+        raise ValueError(f"{origin}: cannot read scenario file: {exc.strerror or exc}") from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{origin}: not UTF-8 text (byte 0x{data[exc.start]:02x} at offset "
+                         f"{exc.start})") from None
+    return parse_scenario(text, origin)
+
+
+def parse_scenario(text: str, origin: str = "<string>") -> Scenario:
+    """Parse the text of a scenario file.
+
+    Parameters
+    ----------
+    text : str
+        TOML text.
+    origin : str, optional
+        Name used at the start of error messages (the file name).
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ValueError
+        For invalid TOML (the message gives tomllib's line and column) and for everything
+        :func:`scenario_from_dict` rejects.
+    """
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"{origin}: invalid TOML: {exc}") from None
+    return scenario_from_dict(data, origin)
+
+
+def scenario_from_dict(d: Mapping[str, Any], origin: str = "<dict>") -> Scenario:
+    """Build a scenario from a nested mapping with the layout of a scenario file.
+
+    Besides what TOML can express, ``None`` is accepted for the keys that may be unset
+    (``solver.dt``, ``initial.w0``, ``initial.w_t0``), so that the output of
+    :meth:`Scenario.to_dict` (simulation keys at the top level) is accepted back.
+
+    Parameters
+    ----------
+    d : mapping
+        Section name -> mapping of keys, and/or top-level simulation keys.
+    origin : str, optional
+        Name used at the start of error messages.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ValueError
+        One line naming the offending key: unknown section or key, wrong type, formula
+        error, or a value the dataclasses reject.
+    """
+    if not isinstance(d, Mapping):
+        raise ValueError(f"{origin}: a scenario must be a table, got {_describe(d)}")
+    values = _read_all(d, origin)
+    beam = _build(PAPER_BEAM, values["beam"], origin)
+    gains = _build(PAPER_GAINS, values["gains"], origin)
+    bounds = _with_formulas(paper_bounds(), values["bounds"], origin, "B3_source")
+    try:
+        bounds.validate(beam.L)
+    except ValueError as exc:
+        raise _key_error(origin, values["bounds"].get("B3", ("bounds.B3", None))[0], exc) from None
+    disturbances = _with_formulas(paper_disturbances(), values["disturbances"], origin, "sources")
+    initial = _with_formulas(InitialConditions(), values["initial"], origin, "sources")
+    # "method" last: its check ("rk4" needs dt) depends on dt.
+    solver_values = dict(values["solver"])
+    if "method" in solver_values:
+        solver_values["method"] = solver_values.pop("method")
+    solver = _build(SolverSettings(), solver_values, origin)
+    sc = Scenario(beam=beam, gains=gains, bounds=bounds, disturbances=disturbances,
+                  initial=initial, solver=solver)
+    sc = _build(sc, values["simulation"], origin)
+    _probe(sc, values, origin)
+    return sc
+
+
+def _read_all(d: Mapping[str, Any], origin: str) -> dict[str, dict[str, tuple[str, Any]]]:
+    """Check names and types; return section -> key -> (label, converted value)."""
+    sim = SECTIONS["simulation"]
+    out: dict[str, dict[str, tuple[str, Any]]] = {s: {} for s in SECTIONS}
+    for name, value in d.items():
+        if name in SECTIONS:
+            if not isinstance(value, Mapping):
+                raise ValueError(f"{origin}: '{name}' must be a table ([{name}]), got {_describe(value)}")
+            for key, v in value.items():
+                label = f"{name}.{key}"
+                if key not in SECTIONS[name]:
+                    what = "section" if isinstance(v, Mapping) else "key"
+                    raise ValueError(f"{origin}: unknown {what} '{label}' (allowed: "
+                                     f"{', '.join(SECTIONS[name])})")
+                if key in out[name]:
+                    raise ValueError(f"{origin}: '{key}' is given both at the top level and as '{label}'")
+                out[name][key] = (label, _convert(SECTIONS[name][key], label, v, origin))
+        elif name in sim:
+            if name in out["simulation"]:
+                raise ValueError(f"{origin}: '{name}' is given both at the top level and as "
+                                 f"'simulation.{name}'")
+            out["simulation"][name] = (name, _convert(sim[name], name, value, origin))
+        else:
+            what = "section" if isinstance(value, Mapping) else "key"
+            raise ValueError(f"{origin}: unknown {what} '{name}' (sections: {', '.join(SECTIONS)}; "
+                             f"top-level keys: {', '.join(sim)})")
+    return out
+
+
+def _convert(spec: _Key, label: str, value: Any, origin: str) -> Any:
+    """The value of one key, type-checked (numbers: int -> float; formulas -> Formula)."""
+    if value is None and spec.optional:
+        return None
+    is_number = isinstance(value, int | float) and not isinstance(value, bool)
+    if spec.kind == _NUM:
+        if not is_number:
+            raise ValueError(f"{origin}: '{label}' must be a number, got {_describe(value)}")
+        try:
+            return float(value)
+        except OverflowError:
+            raise ValueError(f"{origin}: '{label}' is too large: {value}") from None
+    if spec.kind == _INT:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ValueError(f"{origin}: '{label}' must be an integer, got {_describe(value)}")
+        return value
+    if spec.kind == _STR:
+        if not isinstance(value, str):
+            raise ValueError(f"{origin}: '{label}' must be a string, got {_describe(value)}")
+        return value
+    # formula
+    try:
+        if is_number:
+            return constant(value, spec.variables, name=label)
+        if isinstance(value, str):
+            return parse_formula(value, spec.variables, name=label)
+    except OverflowError:
+        raise ValueError(f"{origin}: '{label}' is too large: {value}") from None
+    except FormulaError as exc:
+        raise _key_error(origin, label, exc) from None
+    raise ValueError(f"{origin}: '{label}' must be a formula (a string) or a number, got "
+                     f"{_describe(value)}")
+
+
+def _key_error(origin: str, label: str, exc: Exception) -> ValueError:
+    """``origin: 'label': message`` (formula errors without the parser's own label)."""
+    msg = str(exc)
+    if isinstance(exc, FormulaError):
+        msg = msg.removeprefix(f"formula {label!r}: ").removeprefix(f"formula {label!r} ")
+        return ValueError(f"{origin}: '{label}': formula error: {msg}")
+    return ValueError(f"{origin}: '{label}': {msg}")
+
+
+def _build(obj: Any, values: Mapping[str, tuple[str, Any]], origin: str) -> Any:
+    """Apply the values one key at a time, so that a rejected value is blamed on its key."""
+    for key, (label, value) in values.items():
+        try:
+            obj = replace(obj, **{key: value})
+        except ValueError as exc:
+            raise _key_error(origin, label, exc) from None
+    return obj
+
+
+def _with_formulas(obj: Any, values: Mapping[str, tuple[str, Any]], origin: str, source_field: str) -> Any:
+    """Like :func:`_build`, with formulas wrapped as callables and their text kept as sources."""
+    plain, funcs = {}, {}
+    for key, (label, value) in values.items():
+        spec = _spec_of(label)
+        (funcs if spec.kind == "formula" else plain)[key] = (label, value)
+    obj = _build(obj, plain, origin)
+    if source_field == "B3_source":  # Bounds: one formula with its own source field
+        if "B3" in funcs:
+            f = funcs["B3"][1]
+            obj = replace(obj, B3=_Wrapped(f), B3_source=f.source)
+        return obj
+    changes: dict[str, Any] = {}
+    sources = dict(getattr(obj, source_field))
+    for key, (_label, f) in funcs.items():
+        changes[key] = None if f is None else _Wrapped(f)
+        if f is None:
+            sources.pop(key, None)
+        else:
+            sources[key] = f.source
+    return replace(obj, **changes, **{source_field: sources}) if funcs else obj
+
+
+def _spec_of(label: str) -> _Key:
+    section, _, key = label.rpartition(".")
+    return SECTIONS[section or "simulation"][key]
+
+
+def _probe(sc: Scenario, values: Mapping[str, Mapping[str, tuple[str, Any]]], origin: str) -> None:
+    """Evaluate the given formulas on a grid of (0..L) x (0..t_final): report NaN/inf now."""
+    x = np.linspace(0.0, sc.beam.L, 101)
+    t = np.linspace(0.0, sc.t_final, 201)
+    grids = {("t",): {"t": t}, ("x",): {"x": x}, ("x", "t"): {"x": x[:, None], "t": t[None, :]}}
+    for section in ("disturbances", "initial"):
+        for label, f in values[section].values():
+            if isinstance(f, Formula):
+                try:
+                    f(**grids[_spec_of(label).variables])
+                except FormulaError as exc:
+                    raise _key_error(origin, label, exc) from None
+
+
+@dataclass(frozen=True)
+class _Wrapped:
+    """A :class:`Formula` as the positional callable the dataclasses expect (picklable)."""
+
+    formula: Formula
+
+    def __call__(self, *args: Any) -> np.ndarray:
+        names = ("x", "t") if len(args) == 2 else tuple(self.formula.variables)
+        return self.formula(**dict(zip(names, args, strict=True)))
+
+    def __repr__(self) -> str:
+        return f"<formula {self.formula.source!r}>"
+
+
+def _describe(value: Any) -> str:
+    """A value as the TOML type and text an error message shows, e.g. ``string "15"``."""
+    if isinstance(value, bool):
+        return f"boolean {'true' if value else 'false'}"
+    if isinstance(value, str):
+        return f"string {_toml_string(value)}"
+    if isinstance(value, int):
+        return f"integer {value}"
+    if isinstance(value, float):
+        return f"float {_toml_float(value) if math.isfinite(value) else value}"
+    if isinstance(value, Mapping):
+        return "a table"
+    if isinstance(value, list | tuple):
+        return "an array"
+    if isinstance(value, datetime.datetime | datetime.date | datetime.time):
+        return f"date/time {value.isoformat()}"
+    return type(value).__name__
+
+
+# ------------------------------------------------------------------------------- writing
+
+
+def dump_scenario(scenario: Scenario) -> str:
+    """A complete, commented TOML text of ``scenario`` (every key, with its unit).
+
+    :func:`parse_scenario` of the text gives a scenario with the same :meth:`Scenario.to_dict`;
+    keys that are unset (``solver.dt``, ``initial.w0``, ``initial.w_t0`` when None) are
+    written as comments.
+
+    Raises
+    ------
+    ValueError
+        If a function of the scenario has no formula source that :func:`parse_formula`
+        accepts (a callable built in Python cannot be written).
+    """
+    values = _values_of(scenario)
+    lines = [_HEADER.rstrip("\n")]
+    for section, keys in SECTIONS.items():
+        lines += ["", f"[{section}]"]
+        for key, spec in keys.items():
+            value = values[section][key]
+            if value is None:
+                lines.append(_line(f"# {key} = (not set)", spec.doc + _unset_note(section, key)))
+            else:
+                lines.append(_line(f"{key} = {_toml_value(value)}", spec.doc))
+    return "\n".join(lines) + "\n"
+
+
+def _unset_note(section: str, key: str) -> str:
+    return "; not set: adaptive methods need none" if key == "dt" else "; not set: zero"
+
+
+def _line(assignment: str, comment: str) -> str:
+    return f"{assignment:<22}  # {comment}"
+
+
+def _values_of(sc: Scenario) -> dict[str, dict[str, Any]]:
+    """Section -> key -> value (str for formulas, None for unset) of a scenario."""
+    ini, dist = sc.initial, sc.disturbances
+    out: dict[str, dict[str, Any]] = {
+        "simulation": {k: getattr(sc, k) for k in SECTIONS["simulation"]},
+        "beam": sc.beam.to_dict(),
+        "gains": sc.gains.to_dict(),
+        "bounds": {"B1": sc.bounds.B1, "B2": sc.bounds.B2,
+                   "B3": _source("bounds.B3", sc.bounds.B3, sc.bounds.B3_source or None)},
+        "disturbances": {},
+        "initial": {k: getattr(ini, k) for k in ("theta", "theta_dot", "d0_hat", "dL_hat", "d_hat")},
+        "solver": {k: getattr(sc.solver, k) for k in SECTIONS["solver"]},
+    }
+    for field, keys in ((dist.sources, ("d0", "dL", "d")), (ini.sources, ("w0", "w_t0"))):
+        extra = sorted(set(field) - set(keys))
+        if extra:
+            raise ValueError(f"cannot write sources {extra}: not keys of the scenario format")
+    for key in ("d0", "dL", "d"):
+        out["disturbances"][key] = _source(f"disturbances.{key}", getattr(dist, key), dist.sources.get(key))
+    for key in ("w0", "w_t0"):
+        fun, src = getattr(ini, key), ini.sources.get(key)
+        if fun is None and src is not None:
+            raise ValueError(f"cannot write 'initial.{key}': it has a source {src!r} but no function")
+        out["initial"][key] = None if fun is None else _source(f"initial.{key}", fun, src)
+    return out
+
+
+def _source(label: str, fun: Any, src: str | None) -> str:
+    """The formula text to write for a function, checked to parse back."""
+    if src is None:
+        raise ValueError(f"cannot write '{label}': the function {fun!r} has no formula source")
+    try:
+        parse_formula(src, _spec_of(label).variables, name=label)
+    except FormulaError as exc:
+        raise ValueError(f"cannot write '{label}': its source does not parse: {exc}") from None
+    return src
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        raise TypeError("booleans are not part of the scenario format")
+    if isinstance(value, str):
+        return _toml_string(value)
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        return _toml_float(value)
+    raise TypeError(f"cannot write {value!r} as a scenario value")
+
+
+def _toml_float(v: float) -> str:
+    """``repr`` of a finite float, which is also a TOML float that reads back exactly."""
+    if not math.isfinite(v):
+        raise ValueError(f"cannot write the non-finite number {v!r}")
+    return repr(float(v))
+
+
+_ESCAPES = {'"': '\\"', "\\": "\\\\", "\b": "\\b", "\t": "\\t", "\n": "\\n", "\f": "\\f", "\r": "\\r"}
+
+
+def _toml_string(s: str) -> str:
+    """A TOML basic string (control characters escaped)."""
+    out = []
+    for ch in s:
+        if ch in _ESCAPES:
+            out.append(_ESCAPES[ch])
+        elif ord(ch) < 0x20 or ord(ch) == 0x7F:
+            out.append(f"\\u{ord(ch):04X}")
+        else:
+            out.append(ch)
+    return '"' + "".join(out) + '"'
