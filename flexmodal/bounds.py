@@ -51,7 +51,8 @@ class Bounds:
         b = self.B3_at(x)
         bad = ~np.isfinite(b) | (b <= 0)
         if np.any(bad):
-            raise ValueError(f"B3 must be finite and > 0 on (0, L]; B3({x[bad][0]:.4g}) = {b[bad][0]!r}"
+            x0, b0 = float(x[bad][0]), float(b[bad][0])
+            raise ValueError(f"B3 must be finite and > 0 on (0, L]; B3({x0:.4g}) = {b0!r}"
                              f" ({self.B3_source or 'B3'})")
 
     def to_dict(self) -> dict[str, object]:

@@ -86,7 +86,8 @@ def run_study(quick: bool = False, quiet: bool = False, rtol: float = 1e-9) -> d
     out["closed_loop_fd"] = fdl
     for key, rows, h in (("closed_loop_modal", modal, [1.0 / r["N"] for r in modal]),
                          ("closed_loop_fd", fdl, [r["dx"] for r in fdl])):
-        out[f"{key}_rates"] = {s: rates(h, [r[s] for r in rows]) for s in ("theta", "w_tip", "w_mid", "peak_u")}
+        out[f"{key}_rates"] = {s: rates(h, [r[s] for r in rows])
+                               for s in ("theta", "w_tip", "w_mid", "peak_u")}
     return out
 
 
@@ -113,8 +114,8 @@ def tables(study: dict) -> str:
     n_ref = study["config"]["n_ref"]
     parts += [f"### (b) closed loop, modal plant: errors against N = {n_ref} and control effort", "",
               _table(study["closed_loop_modal"], "N", ""), "",
-              "observed rates in 1/N: " + json.dumps({k: [round(x, 2) for x in v]
-                                                      for k, v in study["closed_loop_modal_rates"].items()}), ""]
+              "observed rates in 1/N: " + json.dumps(
+                  {k: [round(x, 2) for x in v] for k, v in study["closed_loop_modal_rates"].items()}), ""]
     fd = study["free_hub_fd"]
     parts += ["### (c) finite differences: open-loop free-hub frequencies vs dx", "",
               "| dx (m) | " + " | ".join(f"omega_{k + 1}" for k in range(5)) + " |", "|" + "---|" * 6]

@@ -16,7 +16,7 @@ HELP = "simulate the closed loop (default: the paper's scenario), write results,
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--scenario", metavar="FILE", help="scenario TOML file (default: the paper's)")
+    parser.add_argument("--scenario", metavar="FILE", help="scenario TOML file, or 'paper' (the default)")
     parser.add_argument("--modes", type=int, default=None, metavar="N", help="modes of the modal plant")
     parser.add_argument("--t-final", type=float, default=None, metavar="T", help="horizon in s")
     parser.add_argument("--theta-ddot", choices=["true", "estimate"], default=None,
@@ -51,7 +51,9 @@ def _sample_times(text: str | None, t_final: float):
 
 def build_scenario(args: argparse.Namespace):
     """The scenario given by the options (file, then overrides)."""
-    if args.scenario:
+    if args.scenario == "paper":
+        sc = paper_scenario()
+    elif args.scenario:
         from flexmodal.scenario_file import load_scenario
 
         sc = load_scenario(args.scenario)
@@ -83,9 +85,11 @@ def run(args: argparse.Namespace) -> int:
     from flexmodal.summary import summarize
 
     sc = build_scenario(args)
-    with warnings.catch_warnings():
-        warnings.simplefilter("default")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
         sc.gains.check(strict=args.strict)
+    for w in caught:
+        print(f"flexmodal simulate: warning: {w.message}", file=sys.stderr)
     ts = _sample_times(args.sample_times, sc.t_final)
     progress = None
     if not args.quiet and sys.stderr.isatty():
