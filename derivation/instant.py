@@ -31,7 +31,7 @@ def ddt(expr: sp.Expr, rates: Mapping[sp.Symbol, sp.Expr]) -> sp.Expr:
 
 def is_zero(expr: sp.Expr) -> bool:
     """True if ``expr`` is identically zero (cancel, then expand; simplify as a last resort)."""
-    e = sp.cancel(sp.together(sp.expand(expr)))
+    e = sp.cancel(sp.together(sp.expand(expr, log=False)))
     if e == 0:
         return True
     return sp.simplify(e) == 0

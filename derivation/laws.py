@@ -69,7 +69,7 @@ def aux_error(e: Expr, e_dot: Expr) -> Expr:
 
 
 def channel_expr(e: Expr, e_dot: Expr, d_hat: Expr, inertia: Expr, mu_a: Expr, mu_b: Expr,
-                 B: Expr) -> Expr:
+                 B: Expr, S: Expr | None = None) -> Expr:
     """Common part of the control laws (24)-(26), corrected form.
 
     ``-d_hat - inertia*e_dot - e - mu_a*S - mu_b*S*Lam
@@ -88,8 +88,10 @@ def channel_expr(e: Expr, e_dot: Expr, d_hat: Expr, inertia: Expr, mu_a: Expr, m
         Gains (mu1, mu2), (mu3, mu4) or (mu5, mu6).
     B : Expr
         Barrier bound B1, B2 or B3(x).
+    S : Expr, optional
+        Override of S (only to evaluate the printed eq. (23), S3 = e3 + e3 = 2 e3).
     """
-    S = aux_error(e, e_dot)
+    S = aux_error(e, e_dot) if S is None else S
     Lam = barrier_log(e, B)
     group = e + S / 2 * e**2 / (B**2 - e**2) + inertia * S * e * e_dot / (B**2 - e**2)
     return -d_hat - inertia * e_dot - e - mu_a * S - mu_b * S * Lam - group / Lam
@@ -211,9 +213,13 @@ def theta_dd_hat_expr(w_xx0: Expr, u0: Expr, d0_hat: Expr, EI: Expr, I_h: Expr) 
     return (EI * w_xx0 + u0 + d0_hat) / I_h
 
 
-def lyapunov_channel(e: Expr, e_dot: Expr, inertia: Expr, B: Expr) -> Expr:
-    """One barrier-Lyapunov channel: ``1/2 inertia S^2 Lam + 1/2 e^2 Lam + 1/2 e^2``."""
-    S = aux_error(e, e_dot)
+def lyapunov_channel(e: Expr, e_dot: Expr, inertia: Expr, B: Expr,
+                     S: Expr | None = None) -> Expr:
+    """One barrier-Lyapunov channel: ``1/2 inertia S^2 Lam + 1/2 e^2 Lam + 1/2 e^2``.
+
+    ``S`` overrides S = e + e_dot (only for the printed eq. (23)).
+    """
+    S = aux_error(e, e_dot) if S is None else S
     Lam = barrier_log(e, B)
     return inertia * S**2 * Lam / 2 + e**2 * Lam / 2 + e**2 / 2
 
