@@ -45,7 +45,7 @@ def exact_value(expr: sp.Expr, point: Mapping[sp.Symbol, object]) -> sp.Expr:
 def find_counterexample(expr: sp.Expr, samplers: Mapping[sp.Symbol, Callable[[random.Random],
                         float]], predicate: str = "nonzero", *, n: int = 400, seed: int = 7,
                         candidates: Iterable[Mapping[sp.Symbol, float]] = (),
-                        tol: float = 1e-9) -> dict[str, object] | None:
+                        tol: float = 1e-12) -> dict[str, object] | None:
     """Search a point where ``expr`` violates ``== 0`` (``predicate="nonzero"``) or ``<= 0``
     (``predicate="positive"``).
 
