@@ -15,7 +15,7 @@ import sympy as sp
 
 from .instant import find_counterexample, is_zero
 from .lyapunov import Channel, excess
-from .plant import P, PAPER_VALUES
+from .plant import PAPER_VALUES, P
 
 __all__ = ["SignTerm", "Certificate", "prove_nonnegative", "channel_terms", "check_channel",
            "search_channel", "weakest_mu_b"]
@@ -144,7 +144,7 @@ def search_channel(expr: sp.Expr, ch: Channel, values: dict | None = None,
 
 def check_channel(ch: Channel, values: dict | None = None, assumption3: bool = True,
                   terms: tuple[SignTerm, ...] | None = None,
-                  budget: sp.Expr = sp.Integer(0)) -> tuple[Certificate, dict | None]:
+                  budget: sp.Expr | None = None) -> tuple[Certificate, dict | None]:
     """Check ``excess(ch) <= budget`` by certificate; if that fails, search a counterexample.
 
     Parameters
@@ -159,6 +159,7 @@ def check_channel(ch: Channel, values: dict | None = None, assumption3: bool = T
         Certificate to try (default :func:`channel_terms`, budget 0).
     """
     values = values or {}
+    budget = sp.Integer(0) if budget is None else budget
     lhs = excess(ch, assumption3)
     terms = channel_terms(ch) if terms is None else terms
     lhs_v = lhs.subs(values)

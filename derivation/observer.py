@@ -101,33 +101,31 @@ def _eq11_13() -> list[Claim]:
 
 def _eq14() -> list[Claim]:
     out = []
-    for printed in (False, True):
-        rates = estimate_rates(printed=printed)
-        target = {"d0": P.k1 * (P.d0 - P.d0_hat), "dL": P.k2 * (P.dL - P.dL_hat),
-                  "d": P.k3 * (P.d - P.d_hat)}
-        res = {k: sp.expand(rates[k] - target[k]) for k in rates}
-        # the d_hat value in phi' must be the one defined by d_hat = phi + k rho r_t
-        dh = {"d0": (P.d0_hat, laws.d0_hat_printed_expr(P.phi0, P.theta, P.I_h, P.k1) if printed
-                     else laws.d0_hat_expr(P.phi0, P.theta_dot, P.I_h, P.k1)),
-              "dL": (P.dL_hat, laws.dL_hat_expr(P.phiL, P.theta_dot, P.w_t_L, P.L, P.m, P.k2)),
-              "d": (P.d_hat, laws.d_hat_expr(P.phi, P.x, P.theta_dot, P.w_t, P.rho, P.k3))}
-        ok = {k: is_zero(res[k]) for k in res}
-        ce = None
-        detail = "; ".join(f"d/dt {k}_hat - k({k} - {k}_hat) = {sp.sstr(sp.factor(res[k]))}"
-                           for k in res)
-        if not all(ok.values()):
-            bad = next(k for k in res if not ok[k])
-            expr = res[bad].subs(dh[bad][0], dh[bad][1])
-            syms = sorted(expr.free_symbols, key=str)
-            ce = find_counterexample(expr, {s: _u(0.1, 2) for s in syms}, "nonzero")
-            if ce:
-                ce["channel"] = bad
+    target = {"d0": P.k1 * (P.d0 - P.d0_hat), "dL": P.k2 * (P.dL - P.dL_hat),
+              "d": P.k3 * (P.d - P.d_hat)}
+    rates = estimate_rates(printed=False)
+    res = {k: sp.expand(rates[k] - target[k]) for k in rates}
+    ok = {k: is_zero(res[k]) for k in res}
+    out.append(Claim(
+        "eq14", all(ok.values()),
+        "eq. (14) corrected gives d/dt d_hat = k (d - d_hat) in all three channels",
+        (CLASSICAL,), (),
+        "; ".join(f"d/dt {k}_hat - k({k} - {k}_hat) = {sp.sstr(sp.factor(res[k]))}" for k in res)))
+    printed = estimate_rates(printed=True)
+    specs = (("eq14_printed_d0", "d0", "d0_hat = phi0 + k1 I_h theta_hat (theta_hat read as theta)",
+              {P.d0_hat: laws.d0_hat_printed_expr(P.phi0, P.theta, P.I_h, P.k1)}),
+             ("eq14_printed_field", "d", "phi'(x) with -EI w_xxx(x) in place of -EI w_xxxx(x)",
+              {}))
+    for cid, key, txt, sub in specs:
+        r = sp.expand(printed[key] - target[key])
+        holds = is_zero(r)
+        expr = r.subs(sub)
+        ce = None if holds else find_counterexample(
+            expr, {sym: _u(0.1, 2) for sym in sorted(expr.free_symbols, key=str)}, "nonzero")
         out.append(Claim(
-            "eq14_printed" if printed else "eq14", all(ok.values()),
-            ("eq. (14) as printed" if printed else "eq. (14) corrected")
-            + " gives d/dt d_hat = k (d - d_hat) in all three channels",
-            (CLASSICAL,), (), detail + ("" if not printed else
-                                        " [printed: theta_hat read as theta; w_xxx(x)]"), ce))
+            cid, holds, f"eq. (14) as printed ({txt}) gives d/dt {key}_hat = k ({key} - {key}_hat)",
+            (CLASSICAL,), (), f"d/dt {key}_hat - k({key} - {key}_hat) = {sp.sstr(sp.factor(r))}",
+            ce))
     return out
 
 
@@ -159,7 +157,7 @@ def _eq16_17() -> list[Claim]:
     lam = sp.Symbol("lambda_ob", positive=True)
     coeffs = [sp.expand(a3 + lam * vob).coeff(e**2) for e in dt]
     thr = [sp.solve(c, lam)[0] for c in coeffs]
-    ok_paper = all(sp.simplify((c.subs(lam, sp.Min(P.k1, P.k2, P.k3)))).is_nonpositive is not False
+    ok_paper = all(sp.simplify(c.subs(lam, sp.Min(P.k1, P.k2, P.k3))).is_nonpositive is not False
                    for c in coeffs)
     ce = None
     val = {P.k1: 2, P.k2: 3, P.k3: 4}

@@ -9,7 +9,7 @@ from .certificates import SignTerm, channel_terms, check_channel, weakest_mu_b
 from .claims import Claim
 from .instant import ddt, find_counterexample, is_zero
 from .lyapunov import Channel, channels, excess, field_channel, hub_channel, rhs36, tip_channel
-from .plant import P, PAPER_VALUES
+from .plant import PAPER_VALUES, P
 
 __all__ = ["stability_claims", "vdot_formulas"]
 
