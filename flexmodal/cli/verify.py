@@ -1,0 +1,51 @@
+"""``flexmodal verify [--json]``: run the symbolic checks of the paper's equations and proof."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+HELP = "check the paper's model, observer and Lyapunov proof symbolically (claims + errata)"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Register ``--json`` and ``--only``."""
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--only", default=None,
+                        help="comma-separated claim ids to show (all are still computed)")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run all checks; exit code 0 (verdicts are data, failing claims are not errors)."""
+    from derivation.checks import timings
+    from derivation.report import verify_payload
+
+    t0 = time.perf_counter()
+    payload = verify_payload()
+    wall = time.perf_counter() - t0
+    if args.only:
+        want = {s.strip() for s in args.only.split(",") if s.strip()}
+        known = {c["id"] for c in payload["claims"]}
+        unknown = sorted(want - known)
+        if unknown:
+            raise ValueError(f"unknown claim id(s): {', '.join(unknown)}")
+        payload["claims"] = [c for c in payload["claims"] if c["id"] in want]
+    payload["timing_s"] = {"total": round(wall, 3), **{k: round(v, 3)
+                                                       for k, v in timings().items()}}
+    if args.json:
+        print(json.dumps(payload, indent=1))
+        return 0
+    for c in payload["claims"]:
+        mark = "holds " if c["holds"] else "FAILS "
+        cond = f"  [if {'; '.join(c['conditions'])}]" if c["conditions"] else ""
+        print(f"{mark} {c['id']:<28} {c['statement']}{cond}")
+        if c.get("counterexample"):
+            print(f"{'':35}counterexample: {json.dumps(c['counterexample'])}")
+    print(f"\nerrata ({len(payload['errata'])}):")
+    for e in payload["errata"]:
+        tag = "AFFECTS RESULT" if e["affects_result"] else "no effect"
+        print(f"  ({e['equation']}) [{e['kind']}, {tag}] {e['printed']}  ->  {e['corrected']}")
+    print(f"\n{sum(c['holds'] for c in payload['claims'])}/{len(payload['claims'])} claims "
+          f"hold; wall time {wall:.2f} s")
+    return 0
