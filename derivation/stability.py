@@ -54,7 +54,7 @@ def _eq32_34() -> list[Claim]:
     for ch, acc, ia, txt in specs:
         ok = _printed_vdot(ch, acc, ia)
         out.append(Claim(
-            f"eq{ch.eq}", all(ok), f"both lines of eq. ({ch.eq}) (d/dt of V{ch.eq[1]})",
+            f"eq{ch.eq}", all(ok), f"both lines of eq. ({ch.eq}) (d/dt of V{int(ch.eq) - 31})",
             (CL,) + ((POINTWISE,) if ch.name == "field" else ()), (),
             f"chain rule line: {ok[0]}; plant substitution ({txt}): {ok[1]}"))
     # pointwise: the closed-loop V3 integrand has no spatial derivative left
