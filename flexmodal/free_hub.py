@@ -12,11 +12,14 @@ With no torque on the joint (theta free) the absolute deflection
 For ``y = Y(x) e^(i omega t)``, ``rho omega^2 = EI beta^4``, ``z = beta L``,
 ``eta = I_h beta^3 / rho`` and ``mu = m / (rho L)``, the same stable basis as
 :mod:`flexmodal.modes` gives a 4x4 boundary matrix whose determinant vanishes at
-the frequencies.  Written with cos/cosh and divided by ``cosh z`` the equation is
-(derived by the SymPy toolkit, ``derivation``; the numerics use the well-conditioned
-determinant)
+the frequencies.  Written with cos/cosh, with ``eta' = I_h / (rho L^3)``, the equation is
+(derived symbolically by :mod:`derivation.frequency`; the numerics use the well-conditioned
+determinant, and ``tests/test_derivation_frequency.py`` checks the two agree)
 
-    (1 + cos z cosh z) eta/z^3 ... (see ``docs/modal-model.md``)
+    eta' z^3 [1 + cos z cosh z + mu z (cos z sinh z - sin z cosh z)]
+        + sin z cosh z - cos z sinh z + 2 mu z sin z sinh z = 0,
+
+i.e. hub inertia times the clamped equation plus the pinned-free (tip-mass) equation.
 
 The rigid-body mode (omega = 0) is not a root of the scaled determinant and is not
 returned.  Galerkin approximations in :mod:`flexmodal.plant` converge to these roots

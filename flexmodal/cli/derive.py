@@ -29,4 +29,12 @@ def run(args: argparse.Namespace) -> int:
     for name, eq in eqs.items():
         text = sp.latex(eq) if args.latex else sp.sstr(eq)
         print(f"{name}: {text}")
+    if args.system == "paper":
+        from derivation.frequency import clamped_frequency_equation, free_hub_frequency_equation
+
+        for name, f in (("frequency equation, hub clamped (z = beta L, mu = m/(rho L))",
+                         clamped_frequency_equation()),
+                        ("frequency equation, hub free (eta = I_h/(rho L^3))", free_hub_frequency_equation())):
+            text = sp.latex(sp.Eq(f, 0)) if args.latex else f"{sp.sstr(f)} = 0"
+            print(f"{name}: {text}")
     return 0
