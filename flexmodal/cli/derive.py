@@ -34,7 +34,8 @@ def run(args: argparse.Namespace) -> int:
 
         for name, f in (("frequency equation, hub clamped (z = beta L, mu = m/(rho L))",
                          clamped_frequency_equation()),
-                        ("frequency equation, hub free (eta = I_h/(rho L^3))", free_hub_frequency_equation())):
+                        ("frequency equation, hub free (eta = I_h/(rho L^3))",
+                         free_hub_frequency_equation())):
             text = sp.latex(sp.Eq(f, 0)) if args.latex else f"{sp.sstr(f)} = 0"
             print(f"{name}: {text}")
     return 0
