@@ -192,3 +192,21 @@ def test_unsafe_formula_is_rejected_and_not_executed(scenario_file, tmp_path, co
 def test_formula_syntax_error(scenario_file):
     f = scenario_file('[disturbances]\nd = "0.02*sin(0.5*pi*x*t"\n')
     assert_usage_error(cli(*READERS["simulate"](f)), "'disturbances.d': formula error", "missing ')'")
+
+
+def test_fd_dt_above_stability_limit():
+    r = cli("simulate", "--plant", "fd", "--dx", "0.0125", "--dt", "1e-4", "--t-final", "0.1", "--json")
+    assert_usage_error(r, "dt=0.0001 s", "stability limit", "dx=0.0125")
+
+
+def test_fd_dx_not_dividing_L():
+    r = cli("simulate", "--plant", "fd", "--dx", "0.03", "--t-final", "0.1", "--json")
+    assert_usage_error(r, "dx=0.03", "divide")
+
+
+def test_modes_reads_beam_from_scenario(scenario_file):
+    path = scenario_file("[beam]\nm = 0.0\n")
+    r = cli("modes", "--modes", "1", "--json", "--scenario", path)
+    assert r.returncode == 0 and '"m": 0.0' in r.stdout
+    r = cli("modes", "--modes", "1", "--scenario", path + ".missing")
+    assert_usage_error(r, "cannot read scenario file")

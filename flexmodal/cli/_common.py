@@ -15,9 +15,12 @@ _BEAM_OPTIONS = (("rho", "rho", "kg/m"), ("EI", "EI", "N m^2"), ("L", "L", "m"),
                  ("Ih", "I_h", "kg m^2"), ("m", "m", "kg"))
 
 
-def add_beam_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add ``--rho --EI --L --Ih --m`` (overrides of the paper's values)."""
+def add_beam_arguments(parser: argparse.ArgumentParser, scenario: bool = True) -> None:
+    """Add ``--rho --EI --L --Ih --m`` (overrides of the paper's values) and, optionally, ``--scenario``."""
     g = parser.add_argument_group("beam parameters (default: the paper's section 5)")
+    if scenario:
+        g.add_argument("--scenario", metavar="FILE", default=None,
+                       help="take the beam parameters from a scenario TOML file (options below override)")
     for opt, field, unit in _BEAM_OPTIONS:
         g.add_argument(f"--{opt}", dest=f"beam_{field}", type=float, default=None, metavar="VALUE",
                        help=f"{field} in {unit} (default {getattr(PAPER_BEAM, field):g})")
@@ -25,6 +28,10 @@ def add_beam_arguments(parser: argparse.ArgumentParser) -> None:
 
 def beam_from_args(args: argparse.Namespace, base: BeamParams = PAPER_BEAM) -> BeamParams:
     """The beam parameters given on the command line (``ValueError`` names a bad one)."""
+    if getattr(args, "scenario", None):
+        from flexmodal.scenario_file import load_scenario
+
+        base = load_scenario(args.scenario).beam
     overrides = {field: getattr(args, f"beam_{field}") for _, field, _ in _BEAM_OPTIONS
                  if getattr(args, f"beam_{field}", None) is not None}
     return replace(base, **overrides) if overrides else base
