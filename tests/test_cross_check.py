@@ -1,0 +1,81 @@
+"""Modal vs finite differences on the same closed loop (small, fast versions of the studies)."""
+
+import json
+
+import numpy as np
+import pytest
+
+from flexmodal.cli import main
+from flexmodal.disturbances import constant_disturbances
+from flexmodal.lyapunov import decay_rate_bound
+from flexmodal.scenario import paper_scenario
+from flexmodal.simulate import simulate
+
+
+@pytest.fixture(scope="module")
+def runs():
+    return {"modal16": simulate(paper_scenario(t_final=4.0, n_modes=16)),
+            "fd0.1": simulate(paper_scenario(t_final=4.0, plant="fd", dx=0.1)),
+            "fd0.05": simulate(paper_scenario(t_final=4.0, plant="fd", dx=0.05))}
+
+
+def test_same_laws_run_unchanged_on_both_plants(runs):
+    for r in runs.values():
+        assert r.status == "ok"
+    assert runs["fd0.1"].meta["plant"] == "fd" and runs["modal16"].meta["plant"] == "modal"
+
+
+def test_theta_agrees_between_plants(runs):
+    # theta is governed by the hub channel only (the laws decouple it); both plants give the hub ODE to
+    # integrator accuracy (measured 8e-10 rad)
+    assert np.abs(runs["fd0.1"]["theta"] - runs["modal16"]["theta"]).max() < 1e-8
+
+
+def test_tip_deflection_fd_converges_toward_modal(runs):
+    e1 = np.abs(runs["fd0.1"]["w_tip"] - runs["modal16"]["w_tip"]).max()
+    e2 = np.abs(runs["fd0.05"]["w_tip"] - runs["modal16"]["w_tip"]).max()
+    # measured 1.6e-5 and 6.5e-6 against modal N=24 (docs/convergence.md): halving dx must reduce it
+    assert e2 < 0.7 * e1 and e1 < 5e-5
+
+
+def test_control_effort_grows_with_resolution(runs):
+    """The distributed law cancels EI w_xxxx of a field that violates w_x(0)=0: peak |u| grows ~dx^-4."""
+    p1, p2 = (np.abs(runs[k]["u"]).max() for k in ("fd0.1", "fd0.05"))
+    assert 8 < p2 / p1 < 32  # ~16 = 2^4 (measured 16.1)
+
+
+def test_fd_observer_is_exact_exponential_with_constant_disturbances():
+    """On the FD plant eqs. (1) and (2) hold exactly for the discrete operators at the hub and the interior
+    nodes, so those observer errors follow d~(0) exp(-k t) to the integrator's tolerance (measured 4e-10).
+    The tip node obeys only the sum of (3) and dx/2 times (2) (the half-cell balance, docs/fd-plant.md):
+    that combination is exact, the tip estimate alone is off by O(dx) (measured 3.7e-3, 1.9e-3, 9.3e-4 for
+    dx = 0.1, 0.05, 0.025)."""
+    for dx in (0.1, 0.05):
+        sc = paper_scenario(plant="fd", dx=dx, t_final=2.0,
+                            disturbances=constant_disturbances(0.2, 0.2, 0.02))
+        r = simulate(sc)
+        ex = np.exp(-15 * r["t"])
+        assert np.abs(r["d0_tilde"] - 0.2 * ex).max() < 1e-8
+        assert np.abs(r["d_tilde"][:, :-1] - 0.02 * ex[:, None]).max() < 1e-8
+        combined = r["dL_tilde"] + dx / 2 * r["d_tilde"][:, -1]
+        assert np.abs(combined - (0.2 + dx / 2 * 0.02) * ex).max() < 1e-8
+        tip = np.abs(r["dL_tilde"] - 0.2 * ex).max()
+        assert 0.02 * dx < tip < 0.06 * dx
+
+
+def test_fd_lyapunov_bound_eq42_holds():
+    """With exact discrete cancellation the pointwise proof applies node by node: V(t) <= V(0) e^(-2t)."""
+    sc = paper_scenario(plant="fd", dx=0.1, t_final=3.0, disturbances=constant_disturbances(0.2, 0.2, 0.02))
+    r = simulate(sc)
+    lam = decay_rate_bound(sc.gains, sc.beam)
+    ratio = r["V"] / (r["V"][0] * np.exp(-lam * r["t"]))
+    assert ratio.max() <= 1.0 + 1e-6
+
+
+def test_converge_quick_cli(tmp_path, capsys):
+    assert main(["converge", "--quick", "--quiet", "--json", "--out", str(tmp_path)]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["free_hub_galerkin"]["rel_error"][3][0] > 0
+    assert (tmp_path / "converge_a_free_hub.png").exists() and (tmp_path / "convergence.json").exists()
+    rates_fd = np.array(d["free_hub_fd"]["rate"])
+    assert np.all(np.abs(rates_fd[-1] - 2.0) < 0.1)  # second-order scheme
