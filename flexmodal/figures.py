@@ -75,68 +75,47 @@ def make_figures(result: SimulationResult | str | Path, out_dir: str | Path) -> 
         plt.close(fig)
         paths.append(p)
 
-    fig, (a, b) = _pair("(a) estimation of d0", "(b) estimation of dL")
-    a.plot(t, s["d0"], "-", label="d0")
-    a.plot(t, s["d0_hat"], "--", label="d0 estimate")
-    a.set_ylabel("d0 (N m)")
-    b.plot(t, s["dL"], "-", label="dL")
-    b.plot(t, s["dL_hat"], "--", label="dL estimate")
-    b.set_ylabel("dL (N)")
-    a.legend()
-    b.legend()
-    save(fig, 2)
+    def lines(panels):
+        """Two time-series panels: each (title, y label, [(signal, style, legend label), ...])."""
+        fig, axes = _pair(panels[0][0], panels[1][0])
+        for ax, (_, ylabel, curves) in zip(axes, panels, strict=True):
+            for name, style, label in curves:
+                ax.plot(t, s[name], style, label=label)
+            ax.set_ylabel(ylabel)
+            if any(label for _, _, label in curves):
+                ax.legend()
+        return fig, axes
 
-    fig, (a, b) = _pair("(a) estimation error of d0", "(b) estimation error of dL")
-    a.plot(t, s["d0_tilde"])
-    a.set_ylabel("d0 - d0 estimate (N m)")
-    b.plot(t, s["dL_tilde"])
-    b.set_ylabel("dL - dL estimate (N)")
-    save(fig, 3)
+    def surfaces(num, panels, single=False):
+        """3-D surface panels: each (x grid, signal, z label, title)."""
+        if single:
+            fig = plt.figure(figsize=(7, 5), constrained_layout=True)
+            axes = [fig.add_subplot(projection="3d")]
+        else:
+            fig, *axes = _surface_pair("", "")
+        for ax, (xg, name, zlabel, title) in zip(axes, panels, strict=True):
+            _surface(ax, xg, t, s[name], zlabel, title)
+        save(fig, num)
 
-    fig, a, b = _surface_pair("", "")
-    _surface(a, xn, t, s["d"], "d (N/m)", "(a) disturbance d(x,t)")
-    _surface(b, xn, t, s["d_hat"], "estimate (N/m)", "(b) estimation of d(x,t)")
-    save(fig, 4)
-
-    fig = plt.figure(figsize=(7, 5), constrained_layout=True)
-    _surface(fig.add_subplot(projection="3d"), xn, t, s["d_tilde"], "error (N/m)",
-             "estimation error of d(x,t)")
-    save(fig, 5)
-
-    fig, (a, b) = _pair("(a) joint angle regulation", "(b) joint angular speed")
-    a.plot(t, s["theta"], label="theta")
-    a.axhline(theta_d, color="k", ls=":", label="theta_d")
-    a.set_ylabel("theta (rad)")
-    a.legend()
-    b.plot(t, s["theta_dot"])
-    b.set_ylabel("theta_dot (rad/s)")
+    save(lines([("(a) estimation of d0", "d0 (N m)", [("d0", "-", "d0"), ("d0_hat", "--", "d0 estimate")]),
+                ("(b) estimation of dL", "dL (N)", [("dL", "-", "dL"), ("dL_hat", "--", "dL estimate")])])[0],
+         2)
+    save(lines([("(a) estimation error of d0", "d0 - d0 estimate (N m)", [("d0_tilde", "-", "")]),
+                   ("(b) estimation error of dL", "dL - dL estimate (N)", [("dL_tilde", "-", "")])])[0], 3)
+    surfaces(4, [(xn, "d", "d (N/m)", "(a) disturbance d(x,t)"),
+                 (xn, "d_hat", "estimate (N/m)", "(b) estimation of d(x,t)")])
+    surfaces(5, [(xn, "d_tilde", "error (N/m)", "estimation error of d(x,t)")], single=True)
+    fig, axes = lines([("(a) joint angle regulation", "theta (rad)", [("theta", "-", "theta")]),
+                          ("(b) joint angular speed", "theta_dot (rad/s)", [("theta_dot", "-", "")])])
+    axes[0].axhline(theta_d, color="k", ls=":", label="theta_d")
+    axes[0].legend()
     save(fig, 6)
-
-    fig, a, b = _surface_pair("", "")
-    _surface(a, xo, t, s["w"], "w (m)", "(a) elastic deflection w(x,t)")
-    _surface(b, xo, t, s["w_t"], "w_t (m/s)", "(b) deflection speed w_t(x,t)")
-    save(fig, 7)
-
-    fig, (a, b) = _pair("(a) control input u0", "(b) control input uL")
-    a.plot(t, s["u0"])
-    a.set_ylabel("u0 (N m)")
-    b.plot(t, s["uL"])
-    b.set_ylabel("uL (N)")
-    save(fig, 8)
-
-    fig = plt.figure(figsize=(7, 5), constrained_layout=True)
-    _surface(fig.add_subplot(projection="3d"), xn, t, s["u"], "u (N/m)", "distributed control u(x,t)")
-    save(fig, 9)
-
-    fig, (a, b) = _pair("(a) B1 - |e1|", "(b) B2 - |e2|")
-    a.plot(t, s["margin_B1"])
-    a.set_ylabel("B1 - |theta - theta_d| (rad)")
-    b.plot(t, s["margin_B2"])
-    b.set_ylabel("B2 - |w(L)| (m)")
-    save(fig, 10)
-
-    fig = plt.figure(figsize=(7, 5), constrained_layout=True)
-    _surface(fig.add_subplot(projection="3d"), xo, t, s["margin_B3_out"], "margin (m)",
-             "B3(x) - |e3(x)|")
-    save(fig, 11)
+    surfaces(7, [(xo, "w", "w (m)", "(a) elastic deflection w(x,t)"),
+                 (xo, "w_t", "w_t (m/s)", "(b) deflection speed w_t(x,t)")])
+    save(lines([("(a) control input u0", "u0 (N m)", [("u0", "-", "")]),
+                   ("(b) control input uL", "uL (N)", [("uL", "-", "")])])[0], 8)
+    surfaces(9, [(xn, "u", "u (N/m)", "distributed control u(x,t)")], single=True)
+    save(lines([("(a) B1 - |e1|", "B1 - |theta - theta_d| (rad)", [("margin_B1", "-", "")]),
+                    ("(b) B2 - |e2|", "B2 - |w(L)| (m)", [("margin_B2", "-", "")])])[0], 10)
+    surfaces(11, [(xo, "margin_B3_out", "margin (m)", "B3(x) - |e3(x)|")], single=True)
     return paths
