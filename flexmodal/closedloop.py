@@ -135,13 +135,15 @@ class ClosedLoop:
     def rhs(self, t: float, Y: np.ndarray) -> np.ndarray:
         """dY/dt; raises :class:`NonFiniteSignalError` naming the first non-finite signal."""
         self.nfev += 1
-        meas, est, ctrl, _, a, Ydot = self.evaluate(t, Y)
+        meas, est, ctrl, dist, a, Ydot = self.evaluate(t, Y)
         if not np.all(np.isfinite(Ydot)):
-            self._name_nonfinite(t, meas, est, ctrl, a)
+            self._name_nonfinite(t, meas, est, ctrl, dist, a)
         return Ydot
 
-    def _name_nonfinite(self, t, meas: Measurements, est: Estimates, ctrl: ControlOutput, a) -> None:
-        checks = [("theta", meas.theta), ("w", meas.w), ("w_t", meas.w_t), ("w_xxxx", meas.w_xxxx),
+    def _name_nonfinite(self, t, meas: Measurements, est: Estimates, ctrl: ControlOutput, dist, a) -> None:
+        checks = [("theta", meas.theta), ("theta_dot", meas.theta_dot), ("w", meas.w), ("w_t", meas.w_t),
+                  ("w_xxxx", meas.w_xxxx), ("w_xx0", meas.w_xx_0), ("w_xxxL", meas.w_xxx_L),
+                  ("d0", dist[0]), ("dL", dist[1]), ("d", dist[2]),
                   ("d0_hat", est.d0), ("dL_hat", est.dL), ("d_hat", est.d), ("u0", ctrl.u0),
                   ("uL", ctrl.uL), ("u", ctrl.u), ("theta_ddot", a)]
         for name, v in checks:

@@ -157,3 +157,14 @@ def test_exact_theta_ddot_is_the_plants_acceleration():
     Y[1:7] += 1e-4
     _, _, _, _, a, Ydot = loop.evaluate(0.3, Y)
     assert a == pytest.approx(loop.plant.theta_ddot(Ydot[: loop.ns]), rel=1e-12)
+
+
+def test_non_finite_signal_stops_with_its_name_and_keeps_results():
+    from flexmodal.disturbances import Disturbances
+
+    bad = Disturbances(lambda t: 0.2 if t < 0.5 else float("nan"), lambda t: 0.0,
+                       lambda x, t: np.zeros_like(x), {"d0": "nan after 0.5 s"})
+    r = simulate(paper_scenario(disturbances=bad, t_final=2.0))
+    assert r.status == "non_finite"
+    assert "signal d0" in r.meta["message"] and "t = 0.5" in r.meta["message"]
+    assert 0.4 <= r["t"][-1] <= 0.5 and np.all(np.isfinite(r["theta"]))

@@ -118,6 +118,8 @@ def run(args: argparse.Namespace) -> int:
               + (f", N = {sc.n_modes} modes" if sc.plant == "modal" else f", dx = {sc.dx:g} m")
               + f", theta_ddot = {sc.theta_ddot}, t_final = {sc.t_final:g} s")
         print(f"status: {summary['status']}" + (f" ({v['bound']} at t = {v['t']:.4g} s)" if v else ""))
+        if summary["status"] != "ok":
+            print(f"  {summary['message']}; results up to t = {summary['t_final_reached']:.4g} s are kept")
         smp = summary["samples"]
         for t, th, wt in zip(smp["t"], smp["theta"], smp["w_tip"],
                              strict=True):
