@@ -79,3 +79,18 @@ def test_converge_quick_cli(tmp_path, capsys):
     assert (tmp_path / "converge_a_free_hub.png").exists() and (tmp_path / "convergence.json").exists()
     rates_fd = np.array(d["free_hub_fd"]["rate"])
     assert np.all(np.abs(rates_fd[-1] - 2.0) < 0.1)  # second-order scheme
+
+
+def test_observer_iss_bound_with_time_varying_disturbances():
+    """The proof assumes d' = 0 (Assumption 3). With the paper's time-varying disturbances the observer is
+    only input-to-state stable: ultimately |d~| <= sup|d'| / k (derivation claim observer_iss). On the FD
+    plant, where the observer's equations hold exactly at the hub and interior nodes, the simulated errors
+    after the transient respect that bound (measured 1.0456e-3 vs 1.0472e-3 at the hub)."""
+    r = simulate(paper_scenario(plant="fd", dx=0.1))
+    late = r["t"] >= 2.0
+    k = 15.0
+    sup_d0_dot = 0.01 * 0.1 * np.pi + 0.02 * 0.2 * np.pi
+    assert np.abs(r["d0_tilde"][late]).max() <= sup_d0_dot / k * (1 + 1e-3)
+    x = r["x_nodes"][:-1]
+    sup_d_dot = 0.02 * 0.5 * np.pi * x  # |d/dt 0.02 sin(0.5 pi x t)| <= 0.01 pi x
+    assert np.all(np.abs(r["d_tilde"][late][:, :-1]).max(axis=0) <= sup_d_dot / k * (1 + 1e-3) + 1e-9)
