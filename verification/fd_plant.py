@@ -98,6 +98,13 @@ from flexmodal.params import PAPER_BEAM, BeamParams
 
 from .fd_config import PAPER_FD, FDConfig
 
+
+def _diag(v: np.ndarray) -> sp.csr_array:
+    """Sparse diagonal matrix (``scipy.sparse.diags_array`` needs SciPy >= 1.13; this works from 1.8)."""
+    idx = np.arange(v.size)
+    return sp.csr_array((np.asarray(v, dtype=float), (idx, idx)), shape=(v.size, v.size))
+
+
 __all__ = [
     "FDPlant",
     "fd_plant",
@@ -257,20 +264,20 @@ class FDPlant:
     def stiffness_matrix(self) -> sp.csr_array:
         """K = EI D2^T diag(weights) D2, shape (n, n), N/m: the gradient of the bending energy."""
         D = self.curvature_matrix
-        K = self.params.EI * (D.T @ sp.diags_array(self.curvature_weights) @ D)
+        K = self.params.EI * (D.T @ _diag(self.curvature_weights) @ D)
         return sp.csr_array(K)
 
     @cached_property
     def _sensor_matrix(self) -> sp.csr_array:
         """Rows mapping w_1..w_n to [w_xxxx(x_1..x_n), w_xx(0), w_xxx(L)]."""
         n, dx, EI = self.n, self.dx, self.params.EI
-        K = self.stiffness_matrix
-        D4 = sp.lil_array((n, n))
+        K = self.stiffness_matrix.toarray()  # small (n <= a few hundred): build densely, store sparse
+        D4 = np.zeros((n, n))
         D4[: n - 1] = K[: n - 1] / (EI * dx)  # interior: (K w)_i = EI dx D4 w_i
         D4[n - 1] = 2.0 * D4[n - 2] - D4[n - 3]  # tip: linear extrapolation
-        D2 = self.curvature_matrix
-        w3 = 0.5 * dx * D4[[n - 1]] - D2[[n - 1]] / dx
-        return sp.csr_array(sp.vstack([sp.csr_array(D4), D2[[0]], sp.csr_array(w3)]))
+        D2 = self.curvature_matrix.toarray()
+        w3 = 0.5 * dx * D4[n - 1] - D2[n - 1] / dx
+        return sp.csr_array(np.vstack([D4, D2[0], w3]))
 
     @cached_property
     def mass_matrix(self) -> np.ndarray:
@@ -305,7 +312,7 @@ class FDPlant:
         mu = self.node_masses
         # accelerations as a map of the positions (theta, w)
         G = sp.lil_array((n + 1, n + 1))
-        Gw = -sp.diags_array(1.0 / mu) @ K
+        Gw = -_diag(1.0 / mu) @ K
         if not self.clamped:
             hub = np.zeros(n)
             hub[0] = p.EI * 2.0 / self.dx**2 / p.I_h  # theta_tt = EI k_0 / I_h
