@@ -1,0 +1,435 @@
+"""The benchmark cases of ``flexmodal bench``: what is timed, how often, against which target.
+
+Every case is a :class:`Case`: a function that performs *one* timed repeat and returns a
+dict with at least ``wall_time_s`` (plus extras such as ``nfev`` or the errors), the number
+of repeats in the full and the ``--quick`` run, and the :class:`Limit` objects of its target.
+
+Errors of a simulation are the maxima over the 2001 output samples (0..20 s every 10 ms) of
+``|theta - theta_ref|`` (rad) and ``|w(L) - w_ref(L)|`` (m) against :data:`REFERENCE`, the
+modal plant with N = 64 at rtol 1e-10, atol 1e-12 (DOP853), computed once per run.
+
+Case names
+----------
+``modal-N<N>[-rtol<r>]``
+    The paper scenario (section 5, 20 s) on the N-mode Galerkin plant; the suffix names a
+    non-default tolerance (``atol = rtol / 100``).
+``fd-paper``
+    The finite-difference plant in the paper's setting: dx = 0.1 m, dt = 1e-4 s, classical RK4.
+``fd-refined``
+    dx = 0.025 m with adaptive DOP853 at the default tolerances (rtol 1e-8, atol 1e-10).
+``verify``, ``modes-100``, ``assembly-N50``, ``rss-paper``
+    The symbolic checker, 100 modes with derivatives, Galerkin assembly, peak memory.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import os
+import subprocess
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from .machine import REPO_ROOT
+from .stats import time_call
+
+__all__ = [
+    "Case",
+    "Context",
+    "Limit",
+    "SkipCase",
+    "REFERENCE",
+    "all_cases",
+    "case_name",
+    "quick_case_names",
+    "select_cases",
+]
+
+#: The converged reference every simulation error is measured against.
+REFERENCE: dict[str, Any] = {"plant": "modal", "n_modes": 64, "method": "DOP853", "rtol": 1e-10,
+                             "atol": 1e-12, "scenario": "paper", "t_final": 20.0, "dt_out": 0.01}
+
+#: Comparison operators of a :class:`Limit`.
+_OPS: dict[str, Callable[[float, float], bool]] = {"<=": lambda v, lim: v <= lim,
+                                                   ">=": lambda v, lim: v >= lim,
+                                                   "<": lambda v, lim: v < lim}
+
+
+class SkipCase(Exception):  # noqa: N818 (a signal, not an error)
+    """Raised by a case that cannot run here; the message is the reason shown in the report."""
+
+
+@dataclass(frozen=True)
+class Limit:
+    """One condition of a target: ``record[quantity] <op> limit``.
+
+    Parameters
+    ----------
+    quantity : str
+        Key of the case record, e.g. ``"wall_time_s_median"`` or ``"theta_error"``.
+    op : str
+        ``"<="``, ``">="`` or ``"<"``.
+    limit : float
+        The bound, in the unit of the quantity.
+    """
+
+    quantity: str
+    op: str
+    limit: float
+
+    def __post_init__(self) -> None:
+        if self.op not in _OPS:
+            raise ValueError(f"op must be one of {', '.join(_OPS)}, got {self.op!r}")
+
+    def check(self, record: dict[str, Any]) -> dict[str, Any]:
+        """Evaluate on a case record: ``{"quantity", "op", "limit", "value", "ok"}`` (ok None if missing)."""
+        value = record.get(self.quantity)
+        ok = None if value is None else bool(_OPS[self.op](float(value), self.limit))
+        return {"quantity": self.quantity, "op": self.op, "limit": self.limit, "value": value, "ok": ok}
+
+
+@dataclass
+class Context:
+    """State shared by the cases of one run: the reference solution, computed at most once.
+
+    Parameters
+    ----------
+    reference_settings : dict
+        How to compute the reference (default :data:`REFERENCE`).
+    t_final : float
+        Horizon of every simulation case, s.
+    """
+
+    reference_settings: dict[str, Any] = field(default_factory=lambda: dict(REFERENCE))
+    t_final: float = 20.0
+    _reference: Any = field(default=None, init=False, repr=False)
+    reference_record: dict[str, Any] | None = field(default=None, init=False)
+
+    def reference(self):
+        """The reference :class:`flexmodal.results.SimulationResult` (computed on first use)."""
+        if self._reference is None:
+            from flexmodal.modes import clamped_modes
+            from flexmodal.scenario import SolverSettings, paper_scenario
+            from flexmodal.simulate import simulate
+
+            s = self.reference_settings
+            sc = paper_scenario(n_modes=s["n_modes"], t_final=self.t_final,
+                                solver=SolverSettings(method=s["method"], rtol=s["rtol"], atol=s["atol"]))
+            clamped_modes.cache_clear()
+            wall, result = time_call(lambda: simulate(sc))
+            if result.status != "ok":
+                raise RuntimeError(f"the reference run did not complete: {result.meta['message']}")
+            self._reference = result
+            self.reference_record = {
+                "case": f"reference-modal-N{s['n_modes']}-rtol{s['rtol']:g}", "role": "reference",
+                **s, "t_final": self.t_final, "wall_time_s_min": wall, "wall_time_s_median": wall,
+                "repeats": 1, "nfev": int(result.meta["nfev"]),
+                "provenance": "computed in this run",
+            }
+        return self._reference
+
+
+@dataclass(frozen=True)
+class Case:
+    """One benchmark case.
+
+    Parameters
+    ----------
+    name : str
+        Case name in the report (``modal-N8``, ``fd-paper``, ...).
+    run : callable
+        ``run(context) -> dict``: performs one timed repeat; the dict has ``wall_time_s`` and
+        any extras (the runner keeps the extras of the last repeat and the median of every
+        other ``*_time_s`` entry).  Raises :class:`SkipCase` if the case cannot run here.
+    repeats : int
+        Repeats in the full run.
+    quick_repeats : int
+        Repeats under ``--quick`` (0: not in the quick run).
+    description : str
+        What is measured, one line.
+    target : str or None
+        The target in words.
+    limits : tuple of Limit
+        The target's conditions (all must hold).
+    compare_to : str or None
+        Name of a case whose wall time and errors are compared with this one's
+        (adds ``speedup_vs_<name>``, ``theta_error_ratio_vs_<name>`` and
+        ``w_tip_error_ratio_vs_<name>``, with ``-`` in the name written ``_``).
+    needs_reference : bool
+        Whether ``run`` uses ``context.reference()``.
+    """
+
+    name: str
+    run: Callable[[Context], dict[str, Any]]
+    repeats: int
+    quick_repeats: int
+    description: str
+    target: str | None = None
+    limits: tuple[Limit, ...] = ()
+    compare_to: str | None = None
+    needs_reference: bool = False
+
+    def repeats_for(self, quick: bool) -> int:
+        """Number of repeats in a quick or full run."""
+        return self.quick_repeats if quick else self.repeats
+
+
+def case_name(plant: str, *, n_modes: int | None = None, rtol: float | None = None,
+              label: str | None = None) -> str:
+    """Name of a simulation case: ``modal-N8``, ``modal-N8-rtol1e-06`` -> ``modal-N8-rtol1e-6``, ``fd-paper``.
+
+    Parameters
+    ----------
+    plant : str
+        ``"modal"`` or ``"fd"``.
+    n_modes : int, optional
+        Number of modes (modal plant; required there).
+    rtol : float, optional
+        A non-default relative tolerance, appended as ``-rtol<r>`` (exponent without padding).
+    label : str, optional
+        A setting label instead of N (FD plant: ``"paper"``, ``"refined"``).
+
+    Returns
+    -------
+    str
+    """
+    if plant == "modal":
+        if n_modes is None:
+            raise ValueError("a modal case needs n_modes")
+        name = f"modal-N{int(n_modes)}"
+    elif plant == "fd":
+        if label is None:
+            raise ValueError("an FD case needs a label such as 'paper'")
+        name = "fd"
+    else:
+        raise ValueError(f"plant must be 'modal' or 'fd', got {plant!r}")
+    if label is not None:
+        name += f"-{label}"
+    if rtol is not None:
+        mant, _, exp = f"{rtol:.0e}".partition("e")
+        name += f"-rtol{mant}e{int(exp)}"
+    return name
+
+
+# ---- simulation cases ------------------------------------------------------------------------
+def _errors(result, ref) -> dict[str, Any]:
+    """theta and w(L) errors (max over the samples) against the reference; None if the run stopped."""
+    if result.status != "ok" or result["t"].shape != ref["t"].shape:
+        return {"theta_error": None, "w_tip_error": None, "status": result.status}
+    return {"theta_error": float(np.abs(result["theta"] - ref["theta"]).max()),
+            "w_tip_error": float(np.abs(result["w_tip"] - ref["w_tip"]).max()),
+            "status": result.status}
+
+
+def simulation_run(make_scenario: Callable[[float], Any]) -> Callable[[Context], dict[str, Any]]:
+    """A case function timing one whole :func:`flexmodal.simulate.simulate` call.
+
+    Parameters
+    ----------
+    make_scenario : callable
+        ``make_scenario(t_final) -> Scenario``.
+
+    Returns
+    -------
+    callable
+        ``run(context) -> {"wall_time_s", "integration_time_s", "nfev", "theta_error", "w_tip_error",
+        "status"}``.  The modes cache is cleared first so every repeat pays for the modes.
+    """
+    def run(ctx: Context) -> dict[str, Any]:
+        from flexmodal.modes import clamped_modes
+        from flexmodal.simulate import simulate
+
+        ref = ctx.reference()
+        sc = make_scenario(ctx.t_final)
+        clamped_modes.cache_clear()
+        wall, result = time_call(lambda: simulate(sc))
+        return {"wall_time_s": wall, "integration_time_s": float(result.meta["wall_time_s"]),
+                "nfev": int(result.meta["nfev"]), **_errors(result, ref)}
+
+    return run
+
+
+def _modal_scenario(n: int, rtol: float | None) -> Callable[[float], Any]:
+    def make(t_final: float):
+        from flexmodal.scenario import SolverSettings, paper_scenario
+
+        solver = SolverSettings() if rtol is None else SolverSettings(rtol=rtol, atol=rtol * 1e-2)
+        return paper_scenario(n_modes=n, t_final=t_final, solver=solver)
+
+    return make
+
+
+def _fd_scenario(dx: float, **solver: Any) -> Callable[[float], Any]:
+    def make(t_final: float):
+        from flexmodal.scenario import SolverSettings, paper_scenario
+
+        return paper_scenario(plant="fd", dx=dx, t_final=t_final, solver=SolverSettings(**solver))
+
+    return make
+
+
+# ---- other cases -----------------------------------------------------------------------------
+def _subprocess_env() -> dict[str, str]:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(REPO_ROOT), *filter(None, [env.get("PYTHONPATH")])])
+    return env
+
+
+def verify_run(ctx: Context) -> dict[str, Any]:
+    """Time ``python -m flexmodal verify --json`` in a subprocess (skipped if the command is missing)."""
+    if importlib.util.find_spec("flexmodal.cli.verify") is None:
+        raise SkipCase("'flexmodal verify' is not in this tree (flexmodal/cli/verify.py missing; "
+                       "it is being built on another branch)")
+    cmd = [sys.executable, "-m", "flexmodal", "verify", "--json"]
+    wall, proc = time_call(lambda: subprocess.run(cmd, cwd=REPO_ROOT, env=_subprocess_env(),
+                                                  capture_output=True, text=True, check=False))
+    out: dict[str, Any] = {"wall_time_s": wall, "exit_code": proc.returncode}
+    if proc.returncode != 0:
+        out["stderr_tail"] = proc.stderr.strip().splitlines()[-3:]
+    return out
+
+
+def modes_run(ctx: Context, n_modes: int = 100, n_points: int = 200) -> dict[str, Any]:
+    """Time ``clamped_modes(PAPER_BEAM, n_modes)`` plus ``all_shapes`` on ``n_points`` points (cold cache)."""
+    from flexmodal.modes import clamped_modes
+    from flexmodal.params import PAPER_BEAM
+
+    x = np.linspace(0.0, PAPER_BEAM.L, n_points)
+    clamped_modes.cache_clear()
+
+    def work() -> np.ndarray:
+        return clamped_modes(PAPER_BEAM, n_modes).all_shapes(x)
+
+    wall, shapes = time_call(work)
+    if not np.all(np.isfinite(shapes)):
+        raise RuntimeError("non-finite mode shapes")
+    return {"wall_time_s": wall, "n_modes": n_modes, "n_points": n_points}
+
+
+def assembly_run(ctx: Context, n_modes: int = 50) -> dict[str, Any]:
+    """Time ``galerkin_plant(PAPER_BEAM, n_modes)`` and its M, K, B and sensor matrices (cold cache)."""
+    from flexmodal.modes import clamped_modes
+    from flexmodal.params import PAPER_BEAM
+    from flexmodal.plant import galerkin_plant
+
+    clamped_modes.cache_clear()
+
+    def work():
+        p = galerkin_plant(PAPER_BEAM, n_modes)
+        return p, (p.mass_matrix, p.stiffness_matrix, p.input_matrix, p._sensor_matrix)
+
+    wall, (plant, _) = time_call(work)
+    return {"wall_time_s": wall, "n_modes": n_modes, "n_nodes": int(plant.rule.n)}
+
+
+#: Child process of the memory case: runs the paper scenario, prints peak RSS as JSON.
+RSS_SCRIPT = """
+import json, resource, sys
+def hwm():
+    for line in open('/proc/self/status'):
+        if line.startswith('VmHWM:'):
+            return int(line.split()[1])
+    return None
+from flexmodal.scenario import paper_scenario
+from flexmodal.simulate import simulate
+after_import = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+result = simulate(paper_scenario(t_final=float(sys.argv[1])))
+print(json.dumps({"ru_maxrss_kb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,
+                  "vmhwm_kb": hwm(), "import_kb": after_import, "status": result.status}))
+"""
+
+
+def rss_run(ctx: Context) -> dict[str, Any]:
+    """Peak resident memory of a fresh interpreter that imports flexmodal and runs the paper scenario."""
+    cmd = [sys.executable, "-c", RSS_SCRIPT, repr(ctx.t_final)]
+    wall, proc = time_call(lambda: subprocess.run(cmd, cwd=REPO_ROOT, env=_subprocess_env(),
+                                                  capture_output=True, text=True, check=False))
+    if proc.returncode != 0:
+        raise RuntimeError(f"memory probe failed: {proc.stderr.strip().splitlines()[-1:]}")
+    data = json.loads(proc.stdout.strip().splitlines()[-1])
+    peak_kb = data["vmhwm_kb"] or data["ru_maxrss_kb"]  # Linux: both in KiB
+    return {"wall_time_s": wall, "peak_rss_mb": peak_kb / 1024.0, "import_rss_mb": data["import_kb"] / 1024.0,
+            "status": data["status"]}
+
+
+# ---- the case list ---------------------------------------------------------------------------
+_N8_TARGET = ("whole simulate() <= 0.2 s (median) with theta error <= 1e-6 rad; >= 30x faster than "
+              "fd-paper with smaller theta and w(L) errors")
+_N8_LIMITS = (Limit("wall_time_s_median", "<=", 0.2), Limit("theta_error", "<=", 1e-6),
+              Limit("speedup_vs_fd_paper", ">=", 30.0), Limit("theta_error_ratio_vs_fd_paper", "<", 1.0),
+              Limit("w_tip_error_ratio_vs_fd_paper", "<", 1.0))
+
+
+def all_cases() -> list[Case]:
+    """Every case, in run order (the reference is computed before the first simulation case)."""
+    cases: list[Case] = []
+    for n in (4, 8, 16, 32):
+        n8 = n == 8
+        cases.append(Case(case_name("modal", n_modes=n), simulation_run(_modal_scenario(n, None)), 5,
+                          3 if n8 else 0, f"paper scenario 20 s, modal N={n}, DOP853 rtol 1e-8 atol 1e-10",
+                          target=_N8_TARGET if n8 else None, limits=_N8_LIMITS if n8 else (),
+                          compare_to="fd-paper", needs_reference=True))
+        if n8:
+            cases.append(Case(case_name("modal", n_modes=8, rtol=1e-6),
+                              simulation_run(_modal_scenario(8, 1e-6)), 5, 3,
+                              "paper scenario 20 s, modal N=8, DOP853 rtol 1e-6 atol 1e-8",
+                              target=_N8_TARGET, limits=_N8_LIMITS, compare_to="fd-paper",
+                              needs_reference=True))
+    cases += [
+        Case(case_name("fd", label="paper"), simulation_run(_fd_scenario(0.1, method="rk4", dt=1e-4)), 2, 1,
+             "paper scenario 20 s, FD plant dx=0.1 m, classical RK4 dt=1e-4 s (slow: 2 repeats, 1 quick)",
+             needs_reference=True),
+        Case(case_name("fd", label="refined"), simulation_run(_fd_scenario(0.025)), 3, 1,
+             "paper scenario 20 s, FD plant dx=0.025 m, adaptive DOP853 rtol 1e-8 atol 1e-10",
+             compare_to="fd-paper", needs_reference=True),
+        Case("verify", verify_run, 2, 0, "python -m flexmodal verify --json (the whole symbolic check)",
+             target="<= 20 s", limits=(Limit("wall_time_s_median", "<=", 20.0),)),
+        Case("modes-100", modes_run, 20, 5,
+             "100 clamped modes (cold cache): frequencies + phi and 4 derivatives on 200 points",
+             target="<= 20 ms", limits=(Limit("wall_time_s_median", "<=", 0.020),)),
+        Case("assembly-N50", assembly_run, 20, 5,
+             "galerkin_plant(PAPER_BEAM, 50) + M, K, B, sensor matrix, cold modes cache",
+             target="<= 50 ms", limits=(Limit("wall_time_s_median", "<=", 0.050),)),
+        Case("rss-paper", rss_run, 3, 1,
+             "peak RSS (VmHWM) of a fresh python running the paper scenario (modal N=8); "
+             "wall time includes interpreter start and imports",
+             target="<= 250 MB", limits=(Limit("peak_rss_mb", "<=", 250.0),)),
+    ]
+    return cases
+
+
+def quick_case_names() -> list[str]:
+    """Names of the cases of ``flexmodal bench --quick``."""
+    return [c.name for c in all_cases() if c.quick_repeats > 0]
+
+
+def select_cases(quick: bool = False, names: list[str] | None = None) -> list[Case]:
+    """The cases of a run: all (or the quick ones), optionally only ``names`` (in run order).
+
+    Parameters
+    ----------
+    quick : bool
+        Keep only cases with ``quick_repeats > 0``.
+    names : list of str, optional
+        Keep only these (unknown names raise ``ValueError`` listing the known ones).  With
+        ``quick`` a named case that is not in the quick set runs once.
+
+    Returns
+    -------
+    list of Case
+    """
+    cases = all_cases()
+    if names:
+        known = {c.name for c in cases}
+        unknown = [n for n in names if n not in known]
+        if unknown:
+            raise ValueError(f"unknown case(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
+        cases = [c for c in cases if c.name in names]
+        if quick:
+            cases = [c if c.quick_repeats else replace(c, quick_repeats=1) for c in cases]
+        return cases
+    return [c for c in cases if c.quick_repeats > 0] if quick else cases
