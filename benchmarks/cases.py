@@ -336,7 +336,7 @@ def hwm():
     return None
 from flexmodal.scenario import paper_scenario
 from flexmodal.simulate import simulate
-after_import = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+after_import = hwm()
 result = simulate(paper_scenario(t_final=float(sys.argv[1])))
 print(json.dumps({"ru_maxrss_kb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,
                   "vmhwm_kb": hwm(), "import_kb": after_import, "status": result.status}))
@@ -351,9 +351,13 @@ def rss_run(ctx: Context) -> dict[str, Any]:
     if proc.returncode != 0:
         raise RuntimeError(f"memory probe failed: {proc.stderr.strip().splitlines()[-1:]}")
     data = json.loads(proc.stdout.strip().splitlines()[-1])
-    peak_kb = data["vmhwm_kb"] or data["ru_maxrss_kb"]  # Linux: both in KiB
-    return {"wall_time_s": wall, "peak_rss_mb": peak_kb / 1024.0, "import_rss_mb": data["import_kb"] / 1024.0,
-            "status": data["status"]}
+    # VmHWM (KiB) is the child's own peak; ru_maxrss of a forked child can include the parent's
+    # pages at fork time (observed: 145 MB "after import" against a 94 MB VmHWM), so it is a fallback.
+    peak_kb = data["vmhwm_kb"] or data["ru_maxrss_kb"]
+    out = {"wall_time_s": wall, "peak_rss_mb": peak_kb / 1024.0, "status": data["status"]}
+    if data["import_kb"] is not None:
+        out["import_rss_mb"] = data["import_kb"] / 1024.0
+    return out
 
 
 # ---- the case list ---------------------------------------------------------------------------

@@ -1,0 +1,216 @@
+"""The benchmark harness: statistics, case naming and selection, records, targets, report schema.
+
+Only the logic is tested (fake cases, fake clocks); nothing here asserts a timing.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from benchmarks import cases as bc
+from benchmarks import runner
+from benchmarks.cases import Case, Context, Limit, SkipCase, case_name, quick_case_names, select_cases
+from benchmarks.machine import cpu_model, machine_info
+from benchmarks.stats import format_time, summarize, time_call
+
+# ---- statistics -------------------------------------------------------------------------------
+
+
+def test_summarize_min_median_count():
+    s = summarize([0.3, 0.1, 0.2, 10.0])
+    assert s == {"wall_time_s_min": 0.1, "wall_time_s_median": 0.25, "repeats": 4}
+    assert summarize([2.0]) == {"wall_time_s_min": 2.0, "wall_time_s_median": 2.0, "repeats": 1}
+
+
+@pytest.mark.parametrize("bad", [[], [-1.0], [math.nan], [math.inf]])
+def test_summarize_rejects_bad_input(bad):
+    with pytest.raises(ValueError):
+        summarize(bad)
+
+
+def test_time_call_uses_clock():
+    ticks = iter([1.0, 3.5])
+    seconds, value = time_call(lambda: "x", clock=lambda: next(ticks))
+    assert (seconds, value) == (2.5, "x")
+
+
+@pytest.mark.parametrize(("s", "text"), [(None, "-"), (5e-6, "5 us"), (0.0123, "12.3 ms"),
+                                         (0.345, "0.345 s"), (45.06, "45.1 s")])
+def test_format_time(s, text):
+    assert format_time(s) == text
+
+
+# ---- names and selection ------------------------------------------------------------------------
+
+
+def test_case_names():
+    assert case_name("modal", n_modes=8) == "modal-N8"
+    assert case_name("modal", n_modes=8, rtol=1e-6) == "modal-N8-rtol1e-6"
+    assert case_name("modal", n_modes=32, rtol=1e-10) == "modal-N32-rtol1e-10"
+    assert case_name("fd", label="paper") == "fd-paper"
+    assert case_name("fd", label="refined") == "fd-refined"
+    for bad in ({"plant": "modal"}, {"plant": "fd"}, {"plant": "fem", "n_modes": 2}):
+        with pytest.raises(ValueError):
+            case_name(**bad)
+
+
+def test_case_list_names_unique_and_required():
+    names = [c.name for c in bc.all_cases()]
+    assert len(names) == len(set(names))
+    for required in ("modal-N4", "modal-N8", "modal-N16", "modal-N32", "modal-N8-rtol1e-6", "fd-paper",
+                     "fd-refined", "verify", "modes-100", "assembly-N50", "rss-paper"):
+        assert required in names
+
+
+def test_quick_keeps_modal_n8_and_fd_paper():
+    quick = quick_case_names()
+    assert "modal-N8" in quick and "fd-paper" in quick
+    assert len(quick) < len(bc.all_cases())
+    fd = next(c for c in bc.all_cases() if c.name == "fd-paper")
+    assert fd.repeats_for(True) == 1 and fd.repeats_for(False) == 2
+
+
+def test_select_cases_by_name():
+    assert [c.name for c in select_cases(names=["fd-paper", "modal-N8"])] == ["modal-N8", "fd-paper"]
+    (v,) = select_cases(quick=True, names=["verify"])  # not in the quick set: runs once
+    assert v.repeats_for(True) == 1
+    with pytest.raises(ValueError, match="unknown case"):
+        select_cases(names=["modal-N7"])
+
+
+def test_targets_are_the_issue_targets():
+    by = {c.name: c for c in bc.all_cases()}
+    lim = {(x.quantity, x.op): x.limit for x in by["modal-N8"].limits}
+    assert lim[("wall_time_s_median", "<=")] == 0.2 and lim[("theta_error", "<=")] == 1e-6
+    assert lim[("speedup_vs_fd_paper", ">=")] == 30.0
+    assert by["modal-N8-rtol1e-6"].limits == by["modal-N8"].limits
+    assert by["verify"].limits[0].limit == 20.0
+    assert by["modes-100"].limits[0].limit == 0.020
+    assert by["assembly-N50"].limits[0].limit == 0.050
+    assert by["rss-paper"].limits[0] == Limit("peak_rss_mb", "<=", 250.0)
+
+
+# ---- records, comparisons, targets --------------------------------------------------------------
+
+
+def _fake(name, walls, extras=None, **kw):
+    it = iter(walls)
+
+    def run(ctx):
+        return {"wall_time_s": next(it), **(extras or {})}
+
+    return Case(name, run, repeats=len(walls), quick_repeats=1, description=f"fake {name}", **kw)
+
+
+def test_limit_check():
+    assert Limit("x", "<=", 1.0).check({"x": 1.0})["ok"] is True
+    assert Limit("x", "<", 1.0).check({"x": 1.0})["ok"] is False
+    assert Limit("x", ">=", 30.0).check({})["ok"] is None
+    with pytest.raises(ValueError):
+        Limit("x", "==", 1.0)
+
+
+def test_run_case_record_and_step():
+    steps = []
+    case = _fake("a", [0.3, 0.1, 0.2], {"nfev": 7, "integration_time_s": 0.05, "theta_error": 1e-7},
+                 target="<= 0.25 s", limits=(Limit("wall_time_s_median", "<=", 0.25),))
+    rec = runner.run_case(case, Context(), 3, steps.append)
+    assert rec["case"] == "a" and rec["repeats"] == 3 and rec["nfev"] == 7
+    assert rec["wall_time_s_min"] == 0.1 and rec["wall_time_s_median"] == 0.2
+    assert rec["wall_times_s"] == [0.3, 0.1, 0.2]
+    assert rec["integration_time_s_median"] == 0.05 and "integration_time_s" not in rec
+    assert rec["target"] == "<= 0.25 s" and len(steps) == 3
+
+
+def test_skipped_case():
+    def run(ctx):
+        raise SkipCase("not here")
+
+    steps = []
+    case = Case("verify", run, 2, 0, "skips", target="<= 20 s",
+                limits=(Limit("wall_time_s_median", "<=", 20),))
+    (rec,) = runner.run_cases([case], progress=type("P", (), {"step": lambda self, m: steps.append(m)})())
+    assert rec["skipped"] and rec["reason"] == "not here" and rec["repeats"] == 0
+    assert rec["wall_time_s_min"] is None and rec["meets_target"] is None
+    assert len(steps) == 2
+
+
+def test_comparison_and_targets():
+    limits = (Limit("wall_time_s_median", "<=", 0.2), Limit("speedup_vs_slow", ">=", 30.0),
+              Limit("theta_error_ratio_vs_slow", "<", 1.0))
+    fast = _fake("fast", [0.1, 0.1], {"theta_error": 1e-7, "w_tip_error": 1e-8}, target="t", limits=limits,
+                 compare_to="slow")
+    slower = _fake("fast2", [0.3], {"theta_error": 1e-7, "w_tip_error": 1e-8}, target="t", limits=limits,
+                   compare_to="slow")
+    slow = _fake("slow", [4.0], {"theta_error": 1e-5, "w_tip_error": 1e-6})
+    recs = runner.run_cases([fast, slower, slow])
+    by = {r["case"]: r for r in recs}
+    assert by["fast"]["speedup_vs_slow"] == pytest.approx(40.0)
+    assert by["fast"]["theta_error_ratio_vs_slow"] == pytest.approx(1e-2)
+    assert by["fast"]["w_tip_error_ratio_vs_slow"] == pytest.approx(1e-2)
+    assert by["fast"]["meets_target"] is True
+    assert by["fast2"]["meets_target"] is False
+    assert [c["ok"] for c in by["fast2"]["checks"]] == [False, False, True]
+    assert "meets_target" not in by["slow"]
+
+
+def test_total_steps():
+    cases = [_fake("a", [1, 1, 1]), _fake("b", [1])]
+    assert runner.total_steps(cases, quick=False) == 4
+    assert runner.total_steps(cases, quick=True) == 2
+    assert runner.total_steps([bc.all_cases()[0]], quick=False) == 5 + 1  # + the reference
+
+
+# ---- report -------------------------------------------------------------------------------------
+
+
+def test_report_schema_roundtrip(tmp_path):
+    recs = runner.run_cases([_fake("tiny", [0.01, 0.02, 0.03], {"nfev": 3}, target="<= 1 s",
+                                   limits=(Limit("wall_time_s_median", "<=", 1.0),))])
+    machine = {"platform": "p", "cpu_model": "c", "nproc": 2, "python": "3", "numpy": "n", "scipy": "s",
+               "date": "d", "git": {"commit": "abc", "branch": "b", "dirty": False}}
+    report = runner.build_report(recs, quick=True, command="flexmodal bench --quick", machine=machine)
+    path = runner.write_report(report, tmp_path / "sub" / "r.json")
+    data = json.loads(path.read_text())
+    assert data["schema"] == runner.SCHEMA and data["quick"] is True and data["machine"] == machine
+    (rec,) = data["cases"]
+    for key in ("case", "wall_time_s_min", "wall_time_s_median", "repeats", "target", "meets_target"):
+        assert key in rec
+    assert rec["meets_target"] is True and rec["nfev"] == 3
+    table = runner.format_table(data["cases"])
+    assert "| tiny |" in table and "| yes |" in table
+
+
+def test_machine_info(tmp_path):
+    f = tmp_path / "cpuinfo"
+    f.write_text("processor\t: 0\nmodel name\t: Test CPU 3000\n")
+    assert cpu_model(f) == "Test CPU 3000"
+    assert isinstance(cpu_model(tmp_path / "missing"), str)
+    info = machine_info()
+    for key in ("platform", "cpu_model", "nproc", "python", "numpy", "scipy", "date", "git"):
+        assert key in info
+    assert info["nproc"] >= 1
+
+
+def test_cli_list_and_bad_case(capsys):
+    from flexmodal.cli import main
+
+    assert main(["bench", "--list"]) == 0
+    out = capsys.readouterr().out
+    assert "modal-N8" in out and "fd-paper" in out
+    assert main(["bench", "--case", "nope", "--out", "-"]) == 2
+    assert "unknown case" in capsys.readouterr().err
+
+
+def test_cli_json_tiny_case(capsys, tmp_path):
+    from flexmodal.cli import main
+
+    out = tmp_path / "r.json"
+    assert main(["bench", "--case", "modes-100", "--quick", "--json", "--quiet", "--out", str(out)]) == 0
+    recs = json.loads(capsys.readouterr().out)
+    assert [r["case"] for r in recs] == ["modes-100"] and recs[0]["repeats"] == 5
+    saved = json.loads(out.read_text())
+    assert saved["cases"] == recs and "machine" in saved
