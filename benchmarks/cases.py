@@ -45,6 +45,7 @@ __all__ = [
     "REFERENCE",
     "all_cases",
     "case_name",
+    "errors_vs_reference",
     "quick_case_names",
     "select_cases",
 ]
@@ -216,7 +217,7 @@ def case_name(plant: str, *, n_modes: int | None = None, rtol: float | None = No
 
 
 # ---- simulation cases ------------------------------------------------------------------------
-def _errors(result, ref) -> dict[str, Any]:
+def errors_vs_reference(result, ref) -> dict[str, Any]:
     """theta and w(L) errors (max over the samples) against the reference; None if the run stopped."""
     if result.status != "ok" or result["t"].shape != ref["t"].shape:
         return {"theta_error": None, "w_tip_error": None, "status": result.status}
@@ -248,7 +249,7 @@ def simulation_run(make_scenario: Callable[[float], Any]) -> Callable[[Context],
         clamped_modes.cache_clear()
         wall, result = time_call(lambda: simulate(sc))
         return {"wall_time_s": wall, "integration_time_s": float(result.meta["wall_time_s"]),
-                "nfev": int(result.meta["nfev"]), **_errors(result, ref)}
+                "nfev": int(result.meta["nfev"]), **errors_vs_reference(result, ref)}
 
     return run
 
