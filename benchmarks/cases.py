@@ -362,8 +362,7 @@ def rss_run(ctx: Context) -> dict[str, Any]:
 
 
 # ---- the case list ---------------------------------------------------------------------------
-_N8_TARGET = ("whole simulate() <= 0.2 s (median) with theta error <= 1e-6 rad; >= 30x faster than "
-              "fd-paper with smaller theta and w(L) errors")
+_N8_TARGET = "<= 0.2 s with theta error <= 1e-6 rad; >= 30x faster than fd-paper, smaller errors"
 _N8_LIMITS = (Limit("wall_time_s_median", "<=", 0.2), Limit("theta_error", "<=", 1e-6),
               Limit("speedup_vs_fd_paper", ">=", 30.0), Limit("theta_error_ratio_vs_fd_paper", "<", 1.0),
               Limit("w_tip_error_ratio_vs_fd_paper", "<", 1.0))

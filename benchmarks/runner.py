@@ -198,6 +198,9 @@ def format_table(records: list[dict[str, Any]]) -> str:
             met_s = "skipped"
         else:
             met_s = {True: "yes", False: "**no**", None: "?"}[met]
+            failed = [c["quantity"] for c in r.get("checks", []) if c["ok"] is False]
+            if failed:
+                met_s += " (" + ", ".join(failed) + ")"
         rss = r.get("peak_rss_mb")
         target = r.get("target", "")
         if r.get("skipped"):

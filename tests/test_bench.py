@@ -214,3 +214,33 @@ def test_cli_json_tiny_case(capsys, tmp_path):
     assert [r["case"] for r in recs] == ["modes-100"] and recs[0]["repeats"] == 5
     saved = json.loads(out.read_text())
     assert saved["cases"] == recs and "machine" in saved
+
+
+def test_report_markdown_and_failed_checks():
+    from benchmarks.report import markdown
+
+    rec = {"case": "modal-N8", "wall_time_s_min": 0.3, "wall_time_s_median": 0.31, "repeats": 5, "nfev": 10,
+           "theta_error": 1e-7, "w_tip_error": 1e-5, "target": "t", "meets_target": False,
+           "checks": [{"quantity": "wall_time_s_median", "op": "<=", "limit": 0.2, "value": 0.31,
+                       "ok": False}]}
+    machine = {"platform": "p", "cpu_model": "c", "nproc": 2, "python": "3", "numpy": "n", "scipy": "s",
+               "date": "d", "git": {"commit": "0123456789abc", "branch": "b", "dirty": True}}
+    text = markdown({"machine": machine, "command": "flexmodal bench", "quick": False, "cases": [rec]})
+    assert "commit 0123456789 (dirty)" in text
+    assert "**no** (wall_time_s_median)" in text and "1.0e-07" in text
+
+
+def test_figures_from_fake_data(tmp_path):
+    from benchmarks.work_precision import plot_scaling, plot_work_precision
+
+    pt = {"wall_time_s": 0.3, "integration_time_s": 0.2, "nfev": 3000, "theta_error": 1e-7,
+          "w_tip_error": 1e-5}
+    wp = {"points": [{"family": "modal", "N": 8, "rtol": 1e-6, **pt},
+                     {"family": "modal", "N": 8, "rtol": 1e-8, **pt, "wall_time_s": 0.5},
+                     {"family": "fd-dop853", "dx": 0.1, "rtol": 1e-8, **pt},
+                     {"family": "fd-rk4", "dx": 0.1, "dt": 1e-4, **pt, "wall_time_s": 40.0},
+                     {"family": "modal", "N": 4, "rtol": 1e-6, **pt, "theta_error": None}],
+          "reference_checks": [{"family": "reference-check", "N": 48, "rtol": 1e-10, **pt}]}
+    sc = {"points": [{"N": n, "rtol": r, **pt, "us_per_rhs": 50.0} for n in (2, 4) for r in (1e-6, 1e-8)]}
+    assert plot_work_precision(wp, tmp_path / "wp.png").stat().st_size > 0
+    assert plot_scaling(sc, tmp_path / "sc.png").stat().st_size > 0
