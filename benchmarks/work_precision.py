@@ -165,7 +165,7 @@ def _axes_pair(title: str):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8), constrained_layout=True)
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5.6), layout="constrained")
     fig.suptitle(title)
     return plt, fig, axes
 
@@ -213,14 +213,17 @@ def plot_work_precision(data: dict[str, Any],
     floor = max((c["theta_error"] for c in checks if c.get("theta_error")), default=None)
     if floor:
         axes[0].axhline(floor, color="0.5", lw=0.8, ls=":")
-        axes[0].text(axes[0].get_xlim()[0] * 1.1, floor * 1.4, "reference accuracy (estimate)", fontsize=8,
-                     color="0.4")
+        axes[0].text(axes[0].get_xlim()[0] * 1.1, floor * 1.4, "reference accuracy (N=48 vs N=64)",
+                     fontsize=8, color="0.4")
     floor_w = max((c["w_tip_error"] for c in checks if c.get("w_tip_error")), default=None)
     if floor_w:
         axes[1].axhline(floor_w, color="0.5", lw=0.8, ls=":")
-    axes[1].legend(fontsize=7, loc="best")
-    axes[0].text(0.02, 0.02, "along a line: tolerance (modal, FD DOP853) or dt (FD RK4); wall time includes "
-                 "building the plant and collecting the signals", transform=axes[0].transAxes, fontsize=7)
+        axes[1].text(axes[1].get_xlim()[0] * 1.1, floor_w * 1.1, "N=48 vs N=64 (reference accuracy ~ this)",
+                     fontsize=8, color="0.4")
+    handles, labels = axes[1].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=4, fontsize=7,
+               title="along a line: tolerance (modal, FD DOP853) or dt (FD RK4)", title_fontsize=7)
+
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
@@ -250,7 +253,10 @@ def plot_scaling(data: dict[str, Any], path: str | Path = DOCS / "performance_sc
     axes[0].set_ylabel("wall time, s")
     axes[1].set_ylabel("integration time / nfev, us")
     ax2.set_ylabel("RHS evaluations (x markers)")
+    ns = sorted({p["N"] for p in data["points"]})
     for ax in axes:
+        ax.set_xticks(ns, [str(n) for n in ns], minor=False)
+        ax.set_xticks([], minor=True)
         ax.set_xlabel("number of modes N")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=8, loc="upper left")
