@@ -8,7 +8,7 @@ import platform
 import subprocess
 from pathlib import Path
 
-__all__ = ["machine_info", "cpu_model", "git_commit", "REPO_ROOT"]
+__all__ = ["machine_info", "cpu_model", "git_commit", "load_average", "REPO_ROOT"]
 
 #: The repository (or worktree) this package lives in.
 REPO_ROOT = Path(__file__).resolve().parents[1]
@@ -59,7 +59,7 @@ def machine_info() -> dict[str, object]:
     -------
     dict
         ``platform``, ``cpu_model``, ``nproc``, ``python``, ``numpy``, ``scipy``, ``date`` (UTC,
-        ISO 8601) and ``git`` (commit, branch, dirty).
+        ISO 8601), ``git`` (commit, branch, dirty) and ``load_average`` (when the info was taken).
     """
     import numpy
     import scipy
@@ -77,4 +77,13 @@ def machine_info() -> dict[str, object]:
         "scipy": scipy.__version__,
         "date": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "git": git_commit(),
+        "load_average": load_average(),
     }
+
+
+def load_average() -> list[float] | None:
+    """1, 5 and 15 minute load averages (other work on the machine skews timings), or None."""
+    try:
+        return [round(v, 2) for v in os.getloadavg()]
+    except (AttributeError, OSError):
+        return None

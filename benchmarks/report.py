@@ -28,7 +28,9 @@ def machine_line(machine: dict[str, Any]) -> str:
 
 def markdown(report: dict[str, Any]) -> str:
     """Machine line, command and the case table of a report, as markdown."""
-    return "\n".join([f"Machine: {machine_line(report['machine'])}.", "",
+    load = (f"Load average (1, 5, 15 min) at start {report.get('load_average_before')}, at end "
+            f"{report['machine'].get('load_average')} (other sessions share the 2 cores).")
+    return "\n".join([f"Machine: {machine_line(report['machine'])}.", "", load, "",
                       f"Command: `{report['command']}`{' (quick)' if report.get('quick') else ''}.", "",
                       format_table(report["cases"])])
 

@@ -165,12 +165,14 @@ def total_steps(cases: Sequence[Case], quick: bool) -> int:
 
 
 def build_report(records: list[dict[str, Any]], *, quick: bool, command: str,
-                 machine: dict[str, Any] | None = None) -> dict[str, Any]:
-    """The saved report: schema, command, quick flag, machine info, reference provenance and the records."""
+                 machine: dict[str, Any] | None = None,
+                 load_before: list[float] | None = None) -> dict[str, Any]:
+    """The saved report: schema, command, quick flag, machine info (load average at the end and
+    ``load_before`` at the start of the run), reference provenance and the records."""
     ref = next((r for r in records if r.get("role") == "reference"), None)
     return {"schema": SCHEMA, "command": command, "quick": quick,
             "machine": machine if machine is not None else machine_info(),
-            "reference": ref, "cases": records}
+            "load_average_before": load_before, "reference": ref, "cases": records}
 
 
 def write_report(report: dict[str, Any], path: str | Path) -> Path:

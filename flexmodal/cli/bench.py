@@ -31,6 +31,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from benchmarks.cases import all_cases, select_cases
+    from benchmarks.machine import load_average
     from benchmarks.runner import (
         DEFAULT_OUT,
         build_report,
@@ -52,11 +53,12 @@ def run(args: argparse.Namespace) -> int:
         print(profile_case(case))
         return 0
     cases = select_cases(quick=args.quick, names=args.cases)
+    load_before = load_average()
     with Progress(total_steps(cases, args.quick), "bench", quiet=args.quiet) as progress:
         records = run_cases(cases, quick=args.quick, progress=progress)
     command = " ".join(["flexmodal bench", *(["--quick"] if args.quick else []),
                         *(f"--case {n}" for n in args.cases or [])])
-    report = build_report(records, quick=args.quick, command=command)
+    report = build_report(records, quick=args.quick, command=command, load_before=load_before)
     saved = None
     if args.out != "-":
         saved = write_report(report, args.out if args.out is not None else DEFAULT_OUT)
@@ -65,7 +67,8 @@ def run(args: argparse.Namespace) -> int:
     else:
         m = report["machine"]
         print(f"machine: {m['cpu_model']}, {m['nproc']} cores, {m['platform']}, python {m['python']}, "
-              f"numpy {m['numpy']}, scipy {m['scipy']}, commit {str(m['git']['commit'])[:10]}")
+              f"numpy {m['numpy']}, scipy {m['scipy']}, commit {str(m['git']['commit'])[:10]}, "
+              f"load average {load_before} -> {m['load_average']}")
         print(format_table(records))
     if saved is not None:
         print(f"saved: {saved}", file=sys.stderr)
