@@ -38,7 +38,8 @@ def cpu_model(cpuinfo: str | Path = "/proc/cpuinfo") -> str:
 
 
 def git_commit(root: Path = REPO_ROOT) -> dict[str, object]:
-    """Commit hash, branch and whether the tree has uncommitted changes (None values if not a repo)."""
+    """Commit hash, branch and whether tracked files (except ``benchmarks/results``) have uncommitted
+    changes (None values if not a git checkout)."""
     def git(*args: str) -> str | None:
         try:
             out = subprocess.run(["git", "-C", str(root), *args], capture_output=True, text=True,
@@ -47,7 +48,8 @@ def git_commit(root: Path = REPO_ROOT) -> dict[str, object]:
             return None
         return out.stdout.strip()
 
-    status = git("status", "--porcelain", "--untracked-files=no")
+    # results files are written by the benchmark itself: they do not make the code "dirty"
+    status = git("status", "--porcelain", "--untracked-files=no", "--", ".", ":(exclude)benchmarks/results")
     return {"commit": git("rev-parse", "HEAD"), "branch": git("rev-parse", "--abbrev-ref", "HEAD"),
             "dirty": None if status is None else bool(status)}
 
