@@ -59,6 +59,24 @@ def node_weights(plant: Plant) -> np.ndarray:
     return w[1:]
 
 
+def _measure_batch(plant: Plant, Y: np.ndarray) -> Measurements:
+    """Batched measurements (see :meth:`ClosedLoop.evaluate_many`)."""
+    many = getattr(plant, "measure_many", None)
+    if many is not None:
+        return many(Y)
+    ms = [plant.measure(y) for y in Y]
+    fields = {}
+    for name in Measurements._fields:
+        vals = [getattr(m, name) for m in ms]
+        if name in ("x", "L"):
+            fields[name] = vals[0]
+        elif np.ndim(vals[0]) == 0:
+            fields[name] = np.array(vals, dtype=float)[:, None]
+        else:
+            fields[name] = np.array(vals, dtype=float)
+    return Measurements(**fields)
+
+
 @dataclass(eq=False)
 class ClosedLoop:
     """Plant + observer (eq. 14) + controller (eqs. 24-26) for one scenario.
@@ -87,6 +105,7 @@ class ClosedLoop:
         self.B3_nodes = sc.bounds.B3_at(self.x)
         self.weights = node_weights(p)
         ffL, ff = self.controller.feedforward(self.x)
+        self._ffL, self._ff = ffL, ff
         self._ff_response = p.rhs(np.zeros(self.ns), 0.0, ffL, ff)
         self._ff_slope = p.theta_ddot(self._ff_response)
         self._estimate = sc.theta_ddot == "estimate"
@@ -122,8 +141,7 @@ class ClosedLoop:
             ydot = p.rhs(y, u0 + d0, uL0 + dL, u_0 + d)
             a = p.theta_ddot(ydot) / (1.0 - self._ff_slope)
             ydot = ydot + a * self._ff_response
-            ffL, ff = ctrl.feedforward(self.x)
-            uL, u = uL0 + a * ffL, u_0 + a * ff
+            uL, u = uL0 + a * self._ffL, u_0 + a * self._ff
         rates = self.observer.rates(meas, u0, uL, u, est)
         Ydot = np.empty_like(Y)
         Ydot[: self.ns] = ydot
@@ -131,6 +149,34 @@ class ClosedLoop:
         Ydot[self.ns + 1] = rates[1]
         Ydot[self.ns + 2:] = rates[2]
         return meas, est, ControlOutput(u0, uL, u), (d0, dL, d), a, Ydot
+
+    def evaluate_many(self, t: np.ndarray, Y: np.ndarray):
+        """:meth:`evaluate` for many samples at once (no state derivative): t (n_t,), Y (n_t, n_states).
+
+        The same laws run on batched :class:`Measurements` (scalars as (n_t, 1) columns, fields as
+        (n_t, n_nodes)); plants without ``measure_many`` are measured sample by sample.
+        """
+        p = self.plant
+        ns = self.ns
+        meas = _measure_batch(p, Y[:, :ns])
+        col = (slice(None), None)
+        est = self.observer.estimates(meas, Y[:, ns][col], Y[:, ns + 1][col], Y[:, ns + 2:])
+        tc = np.asarray(t, dtype=float)[col]
+        d0, dL, d = self.scenario.disturbances.at_many(tc[:, 0], self.x)
+        ctrl = self.controller
+        u0 = ctrl.hub_torque(meas, est.d0)
+        if self._estimate:
+            a = theta_ddot_estimate(self.scenario.beam, meas.w_xx_0, u0, est.d0)
+        else:
+            uL0 = ctrl.tip_force(meas, est.dL, 0.0)
+            u_0 = ctrl.distributed_force(meas, est.d, 0.0, self.B3_nodes)
+            f0, fL = u0[:, 0] + d0[:, 0], uL0[:, 0] + dL[:, 0]
+            a0 = np.array([p.theta_ddot(p.rhs(Y[i, :ns], float(f0[i]), float(fL[i]), u_0[i] + d[i]))
+                           for i in range(tc.size)])
+            a = (a0 / (1.0 - self._ff_slope))[col]
+        uL = ctrl.tip_force(meas, est.dL, a)
+        u = ctrl.distributed_force(meas, est.d, a, self.B3_nodes)
+        return meas, est, ControlOutput(u0, uL, u), (d0, dL, d), a
 
     def rhs(self, t: float, Y: np.ndarray) -> np.ndarray:
         """dY/dt; raises :class:`NonFiniteSignalError` naming the first non-finite signal."""

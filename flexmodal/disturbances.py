@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -33,8 +34,30 @@ class Disturbances:
 
     def at(self, t: float, x: np.ndarray) -> tuple[float, float, np.ndarray]:
         """(d0, dL, d(x)) at time t (s) and points x (m)."""
-        d = np.broadcast_to(np.asarray(self.d(x, t), dtype=float), np.shape(x))
+        d = self.d(x, t)
+        if not (isinstance(d, np.ndarray) and d.shape == np.shape(x)):
+            d = np.broadcast_to(np.asarray(d, dtype=float), np.shape(x))
         return float(self.d0(t)), float(self.dL(t)), d
+
+    def at_many(self, t: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(d0, dL, d) at many times: shapes (n_t, 1), (n_t, 1), (n_t, len(x)).
+
+        Calls the functions once with ``t`` as a column if they accept arrays (formulas and numpy
+        expressions do); otherwise falls back to one call per time.
+        """
+        tc = np.asarray(t, dtype=float).reshape(-1, 1)
+        shape = (tc.shape[0], np.size(x))
+        try:
+            with np.errstate(all="ignore"):
+                d0 = np.broadcast_to(np.asarray(self.d0(tc), dtype=float), tc.shape)
+                dL = np.broadcast_to(np.asarray(self.dL(tc), dtype=float), tc.shape)
+                d = np.broadcast_to(np.asarray(self.d(x, tc), dtype=float), shape)
+        except (TypeError, ValueError):
+            vals = [self.at(float(ti), x) for ti in tc[:, 0]]
+            d0 = np.array([v[0] for v in vals])[:, None]
+            dL = np.array([v[1] for v in vals])[:, None]
+            d = np.array([v[2] for v in vals]).reshape(shape)
+        return d0, dL, d
 
     def to_dict(self) -> dict[str, str]:
         """Serializable description (formula text)."""
@@ -42,6 +65,8 @@ class Disturbances:
 
 
 def _boundary(t):
+    if isinstance(t, float):  # the right-hand side calls with a float: math is ~10x cheaper
+        return 0.2 + 0.01 * math.sin(0.1 * math.pi * t) + 0.02 * math.sin(0.2 * math.pi * t)
     return 0.2 + 0.01 * np.sin(0.1 * np.pi * t) + 0.02 * np.sin(0.2 * np.pi * t)
 
 

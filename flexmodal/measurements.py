@@ -9,8 +9,7 @@ finite-difference plant in :mod:`verification.fd_plant`) produce a
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import numpy as np
 
@@ -19,9 +18,8 @@ from .params import BeamParams
 __all__ = ["Measurements", "Plant"]
 
 
-@dataclass(frozen=True, eq=False)
-class Measurements:
-    """Sensor readings at one instant (SI units).
+class Measurements(NamedTuple):
+    """Sensor readings at one instant (SI units); immutable (a named tuple: cheap to build in a RHS).
 
     Attributes
     ----------

@@ -95,12 +95,12 @@ class GalerkinPlant:
         """Number of elastic modes N."""
         return self.modes.n_modes
 
-    @property
+    @cached_property
     def n_dof(self) -> int:
         """Number of generalised coordinates, N + 1."""
         return self.n_modes + 1
 
-    @property
+    @cached_property
     def n_states(self) -> int:
         """Length of the state vector, 2 (N + 1)."""
         return 2 * self.n_dof
@@ -244,22 +244,32 @@ class GalerkinPlant:
         """Sensor readings (see :class:`Measurements`) reconstructed from the modal state."""
         n = self.n_dof
         nq = self.rule.n
-        S = self._sensor_matrix
-        a = S @ y[1:n]
-        v = self._sensor_matrix[:nq].dot(y[n + 1:]) if nq else np.empty(0)
-        return Measurements(
-            theta=float(y[0]),
-            theta_dot=float(y[n]),
-            x=self.rule.x,
-            w=a[:nq],
-            w_t=v,
-            w_xxxx=a[nq:2 * nq],
-            w_L=float(a[2 * nq]),
-            w_t_L=float(self._phi_tip @ y[n + 1:]),
-            w_xx_0=float(a[2 * nq + 1]),
-            w_xxx_L=float(a[2 * nq + 2]),
-            L=self.params.L,
-        )
+        a = self._sensor_matrix @ y[1:n]
+        v = self._velocity_sensor @ y[n + 1:]
+        return Measurements(float(y[0]), float(y[n]), self.rule.x, a[:nq], v[:nq], a[nq:2 * nq],
+                            float(a[2 * nq]), float(v[nq]), float(a[2 * nq + 1]), float(a[2 * nq + 2]),
+                            self.params.L)
+
+    def measure_many(self, Y: np.ndarray) -> Measurements:
+        """Measurements of many states at once: ``Y`` has shape (n_t, n_states).
+
+        Scalar readings come back as columns (n_t, 1) and fields as (n_t, n_nodes), so that the
+        laws broadcast over time exactly as they broadcast over the nodes.
+        """
+        n = self.n_dof
+        nq = self.rule.n
+        a = Y[:, 1:n] @ self._sensor_matrix.T
+        v = Y[:, n + 1:] @ self._velocity_sensor.T
+        col = slice(None), None
+        return Measurements(Y[:, 0][col], Y[:, n][col], self.rule.x, a[:, :nq], v[:, :nq], a[:, nq:2 * nq],
+                            a[:, 2 * nq][col], v[:, nq][col], a[:, 2 * nq + 1][col], a[:, 2 * nq + 2][col],
+                            self.params.L)
+
+    @cached_property
+    def _velocity_sensor(self) -> np.ndarray:
+        """Rows mapping q_dot to [w_t(nodes), w_t(L)] (contiguous copy for speed)."""
+        nq = self.rule.n
+        return np.ascontiguousarray(np.vstack([self._sensor_matrix[:nq], self._phi_tip[None, :]]))
 
     def field(self, y: np.ndarray, x: np.ndarray, derivative: int = 0) -> tuple[np.ndarray, np.ndarray]:
         """Deflection and its rate at points ``x``.

@@ -102,19 +102,14 @@ def collect(loop: ClosedLoop, t: np.ndarray, Y: np.ndarray) -> SimulationResult:
     B3_out = sc.bounds.B3_at(x_out)
     nt = t.size
     sig: dict[str, np.ndarray] = {"t": t, "x_out": x_out, "x_nodes": loop.x.copy()}
-    names = ("theta", "theta_dot", "theta_ddot", "w_tip", "w_t_tip", "u0", "uL", "u_max", "d0", "dL",
-             "d0_hat", "dL_hat")
-    scal = {k: np.empty(nt) for k in names}
-    nodes = {k: np.empty((nt, loop.nq)) for k in ("u", "d", "d_hat", "w_nodes", "w_t_nodes")}
-    for i in range(nt):
-        meas, est, ctrl, (d0, dL, d), a, _ = loop.evaluate(float(t[i]), Y[i])
-        vals = (meas.theta, meas.theta_dot, a, meas.w_L, meas.w_t_L, ctrl.u0, ctrl.uL, np.abs(ctrl.u).max(),
-                d0, dL, est.d0, est.dL)
-        for k, v in zip(names, vals, strict=True):
-            scal[k][i] = v
-        for k, v in zip(nodes, (ctrl.u, d, est.d, meas.w, meas.w_t), strict=True):
-            nodes[k][i] = v
-    w_nodes, w_t_nodes = nodes.pop("w_nodes"), nodes.pop("w_t_nodes")
+    meas, est, ctrl, (d0, dL, d), a = loop.evaluate_many(t, Y)
+    scal = {"theta": meas.theta, "theta_dot": meas.theta_dot, "theta_ddot": a, "w_tip": meas.w_L,
+            "w_t_tip": meas.w_t_L, "u0": ctrl.u0, "uL": ctrl.uL, "d0": d0, "dL": dL, "d0_hat": est.d0,
+            "dL_hat": est.dL}
+    scal = {k: np.ascontiguousarray(np.broadcast_to(v, (nt, 1))[:, 0], dtype=float) for k, v in scal.items()}
+    scal["u_max"] = np.abs(ctrl.u).max(axis=1)
+    nodes = {k: np.ascontiguousarray(v) for k, v in (("u", ctrl.u), ("d", d), ("d_hat", est.d))}
+    w_nodes, w_t_nodes = meas.w, meas.w_t
     sig.update(scal)
     sig.update(lyapunov_parts(
         e1=scal["theta"] - sc.theta_d, e1_dot=scal["theta_dot"], e2=scal["w_tip"], e2_dot=scal["w_t_tip"],

@@ -13,6 +13,7 @@ estimate ``(EI w_xx(0) + u0 + d0_hat) / I_h`` (``theta_ddot="estimate"``).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -33,8 +34,7 @@ def theta_ddot_estimate(params: BeamParams, w_xx_0, u0, d0_hat):
     return (params.EI * w_xx_0 + u0 + d0_hat) / params.I_h
 
 
-@dataclass(frozen=True, eq=False)
-class ControlOutput:
+class ControlOutput(NamedTuple):
     """Control inputs: hub torque u0 (N m), tip force uL (N), distributed force u (N/m at nodes)."""
 
     u0: float
@@ -68,14 +68,13 @@ class BarrierController:
         """u0, eq. (24), N m."""
         p, g = self.params, self.gains
         e1 = meas.theta - self.theta_d
-        return float(-p.EI * meas.w_xx_0
-                     + channel(float(e1), float(meas.theta_dot), d0_hat, p.I_h, g.mu1, g.mu2, self.B1))
+        return -p.EI * meas.w_xx_0 + channel(e1, meas.theta_dot, d0_hat, p.I_h, g.mu1, g.mu2, self.B1)
 
     def tip_force(self, meas: Measurements, dL_hat: float, theta_ddot: float) -> float:
         """uL, eq. (25), N."""
         p, g = self.params, self.gains
-        return float(p.m * p.L * theta_ddot - p.EI * meas.w_xxx_L
-                     + channel(float(meas.w_L), float(meas.w_t_L), dL_hat, p.m, g.mu3, g.mu4, self.B2))
+        return (p.m * p.L * theta_ddot - p.EI * meas.w_xxx_L
+                + channel(meas.w_L, meas.w_t_L, dL_hat, p.m, g.mu3, g.mu4, self.B2))
 
     def distributed_force(self, meas: Measurements, d_hat: np.ndarray, theta_ddot: float,
                           B3_nodes: np.ndarray) -> np.ndarray:

@@ -14,6 +14,7 @@ for w_xxxx(x) and theta-hat for theta-dot (``docs/errata.md``).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -34,8 +35,7 @@ def observer_rate(k: float, reaction, control, d_hat):
     return -k * (reaction + control) - k * d_hat
 
 
-@dataclass(frozen=True, eq=False)
-class Estimates:
+class Estimates(NamedTuple):
     """Disturbance estimates: hub d0_hat (N m), tip dL_hat (N), field d_hat at the nodes (N/m)."""
 
     d0: float
