@@ -37,6 +37,7 @@ def summarize(result: SimulationResult, sample_times=DEFAULT_SAMPLE_TIMES) -> di
                   "u": float(np.abs(s["u"]).max())},
         "estimation_error_after_2s": err,
         "n_modes": result.meta.get("n_modes"),
+        "dx": result.meta.get("scenario", {}).get("dx") if result.meta.get("plant") == "fd" else None,
         "plant": result.meta.get("plant"),
         "theta_ddot": result.meta.get("scenario", {}).get("theta_ddot"),
         "t_final_reached": float(t[-1]),
