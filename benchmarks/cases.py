@@ -16,7 +16,7 @@ Case names
 ``fd-paper``
     The finite-difference plant in the paper's setting: dx = 0.1 m, dt = 1e-4 s, classical RK4.
 ``fd-refined``
-    dx = 0.025 m with adaptive DOP853 at the default tolerances (rtol 1e-8, atol 1e-10).
+    dx = 0.025 m with the default adaptive solver (LSODA, rtol 1e-8, atol 1e-10).
 ``verify``, ``modes-100``, ``assembly-N50``, ``rss-paper``
     The symbolic checker, 100 modes with derivatives, Galerkin assembly, peak memory.
 """
@@ -374,13 +374,14 @@ def all_cases() -> list[Case]:
     for n in (4, 8, 16, 32):
         n8 = n == 8
         cases.append(Case(case_name("modal", n_modes=n), simulation_run(_modal_scenario(n, None)), 5,
-                          3 if n8 else 0, f"paper scenario 20 s, modal N={n}, DOP853 rtol 1e-8 atol 1e-10",
+                          3 if n8 else 0,
+                          f"paper scenario 20 s, modal N={n}, default solver (LSODA rtol 1e-8 atol 1e-10)",
                           target=_N8_TARGET if n8 else None, limits=_N8_LIMITS if n8 else (),
                           compare_to="fd-paper", needs_reference=True))
         if n8:
             cases.append(Case(case_name("modal", n_modes=8, rtol=1e-6),
                               simulation_run(_modal_scenario(8, 1e-6)), 5, 3,
-                              "paper scenario 20 s, modal N=8, DOP853 rtol 1e-6 atol 1e-8",
+                              "paper scenario 20 s, modal N=8, LSODA rtol 1e-6 atol 1e-8",
                               target=_N8_TARGET, limits=_N8_LIMITS, compare_to="fd-paper",
                               needs_reference=True))
     cases += [
@@ -388,7 +389,7 @@ def all_cases() -> list[Case]:
              "paper scenario 20 s, FD plant dx=0.1 m, classical RK4 dt=1e-4 s (slow: 2 repeats, 1 quick)",
              needs_reference=True),
         Case(case_name("fd", label="refined"), simulation_run(_fd_scenario(0.025)), 3, 1,
-             "paper scenario 20 s, FD plant dx=0.025 m, adaptive DOP853 rtol 1e-8 atol 1e-10",
+             "paper scenario 20 s, FD plant dx=0.025 m, default solver (LSODA rtol 1e-8 atol 1e-10)",
              compare_to="fd-paper", needs_reference=True),
         Case("verify", verify_run, 2, 0, "python -m flexmodal verify --json (the whole symbolic check)",
              target="<= 20 s", limits=(Limit("wall_time_s_median", "<=", 20.0),)),

@@ -115,7 +115,7 @@ def integrate(
     y0: np.ndarray,
     t_eval: np.ndarray,
     *,
-    method: str = "DOP853",
+    method: str = "LSODA",
     rtol: float = 1e-8,
     atol: float = 1e-10,
     dt: float | None = None,

@@ -21,7 +21,7 @@ __all__ = ["InitialConditions", "SolverSettings", "Scenario", "paper_scenario", 
 
 PLANTS = ("modal", "fd")
 THETA_DDOT = ("true", "estimate")
-METHODS = ("DOP853", "RK45", "Radau", "BDF", "LSODA", "rk4")
+METHODS = ("LSODA", "DOP853", "RK45", "Radau", "BDF", "rk4")
 
 
 @dataclass(frozen=True, eq=False)
@@ -53,9 +53,13 @@ class SolverSettings:
     Parameters
     ----------
     method : str
-        ``"DOP853"`` (default: explicit Runge-Kutta 8(5,3); the closed loop is not stiff
-        because the laws cancel the bending stiffness), another ``solve_ivp`` method, or
-        ``"rk4"`` (classical fixed step, the FD paper setting).
+        ``"LSODA"`` (default: ODEPACK's Adams/BDF switching multistep method; the closed loop
+        is smooth and not stiff, because the laws cancel the bending stiffness, so it runs Adams
+        at 1-2 RHS evaluations per step: on the paper scenario, N = 8, it needs 2 880 evaluations
+        at rtol 1e-8 against 6 704 for DOP853, with a time-integration error of 8e-10 rad in theta,
+        well below the N = 8 truncation error of 1e-7 rad; ``docs/performance.md``), another
+        ``solve_ivp`` method (``"DOP853"``, ...), or ``"rk4"`` (classical fixed step, the FD paper
+        setting).
     rtol, atol : float
         Tolerances of adaptive methods.
     dt : float or None
@@ -68,7 +72,7 @@ class SolverSettings:
         Stop when a margin B - |e| falls below ``barrier_tol * B`` ("about to cross").
     """
 
-    method: str = "DOP853"
+    method: str = "LSODA"
     rtol: float = 1e-8
     atol: float = 1e-10
     dt: float | None = None

@@ -115,7 +115,7 @@ SECTIONS: dict[str, dict[str, _Key]] = {
         "d_hat": _Key(_NUM, "N/m, observer estimate of d (uniform) at t = 0"),
     },
     "solver": {
-        "method": _Key(_STR, '"DOP853", "RK45", "Radau", "BDF", "LSODA" or "rk4" (fixed step dt)'),
+        "method": _Key(_STR, '"LSODA", "DOP853", "RK45", "Radau", "BDF" or "rk4" (fixed step dt)'),
         "rtol": _Key(_NUM, "relative tolerance of adaptive methods"),
         "atol": _Key(_NUM, "absolute tolerance of adaptive methods"),
         "dt": _Key(_NUM, 's, fixed step of "rk4"', optional=True),

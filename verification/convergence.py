@@ -59,7 +59,9 @@ def trajectory_errors(r, ref) -> dict[str, float]:
 def run_study(quick: bool = False, quiet: bool = False, rtol: float = 1e-9) -> dict:
     """Run studies (a)-(c); ``quick`` uses fewer cases and a 4 s horizon (for tests)."""
     cfg = QUICK if quick else FULL
-    sc0 = paper_scenario(t_final=cfg["t_final"], solver=SolverSettings(rtol=rtol, atol=rtol * 1e-2))
+    # DOP853 pinned (not the default solver) so that docs/convergence.md is reproducible as published
+    sc0 = paper_scenario(t_final=cfg["t_final"],
+                         solver=SolverSettings(method="DOP853", rtol=rtol, atol=rtol * 1e-2))
     cases = [("modal", n) for n in cfg["ns"]] + [("fd", dx) for dx in cfg["dxs"]]
     out: dict = {"config": {k: list(v) if isinstance(v, tuple) else v for k, v in cfg.items()},
                  "rtol": rtol, "params": PAPER_BEAM.to_dict()}

@@ -24,7 +24,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--plant", choices=["modal", "fd"], default=None, help="plant model")
     parser.add_argument("--dx", type=float, default=None, help="FD grid step in m")
     parser.add_argument("--dt", type=float, default=None,
-                        help="fixed RK4 step in s (FD paper setting: 1e-4); default adaptive DOP853")
+                        help="fixed RK4 step in s (FD paper setting: 1e-4); default adaptive LSODA")
     parser.add_argument("--out", metavar="DIR", default=None,
                         help="output directory (default ./flexmodal-out; with --json only if given)")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
