@@ -168,3 +168,15 @@ def test_non_finite_signal_stops_with_its_name_and_keeps_results():
     assert r.status == "non_finite"
     assert "signal d0" in r.meta["message"] and "t = 0.5" in r.meta["message"]
     assert 0.4 <= r["t"][-1] <= 0.5 and np.all(np.isfinite(r["theta"]))
+
+
+def test_lyapunov_bound_with_the_causal_theta_ddot_estimate():
+    """With the causal estimate (EI w_xx(0) + u0 + d0_hat)/I_h the derivation keeps (36) when k1 > 1.085
+    (claim thdd_causal); on the modal plant the truncation still breaks eq. (42), less than with the exact
+    theta'' and shrinking with N (measured max V/(V0 e^-2t) over 5 s: 1.50 at N = 8, 1.0000 at N = 16)."""
+    ratios = []
+    for N in (8, 16):
+        r = simulate(paper_scenario(n_modes=N, t_final=5.0, theta_ddot="estimate", disturbances=CONST))
+        ratios.append((r["V"] / (r["V"][0] * np.exp(-2.0 * r["t"]))).max())
+    assert 1.0 < ratios[0] < 3.0
+    assert ratios[1] <= 1.0 + 1e-6

@@ -63,13 +63,25 @@ def test_fd_observer_is_exact_exponential_with_constant_disturbances():
         assert 0.02 * dx < tip < 0.06 * dx
 
 
-def test_fd_lyapunov_bound_eq42_holds():
-    """With exact discrete cancellation the pointwise proof applies node by node: V(t) <= V(0) e^(-2t)."""
-    sc = paper_scenario(plant="fd", dx=0.1, t_final=3.0, disturbances=constant_disturbances(0.2, 0.2, 0.02))
-    r = simulate(sc)
-    lam = decay_rate_bound(sc.gains, sc.beam)
-    ratio = r["V"] / (r["V"][0] * np.exp(-lam * r["t"]))
-    assert ratio.max() <= 1.0 + 1e-6
+def test_fd_lyapunov_bound_eq42_up_to_the_tip_node_floor():
+    """With exact discrete cancellation the pointwise proof applies node by node, except at the tip node,
+    whose two observers only see the sum of their equations: the field estimate there keeps an O(1) error
+    with quadrature weight dx/2, so V has a floor ~ dx/4 d~(L)^2 and V(t) <= V(0) e^(-2t) fails once
+    V(0) e^(-2t) falls below it.  Measured over 5 s: max V/(V0 e^-2t) = 7.0, 3.5, 1.8 and max excess
+    1.3e-4, 5.4e-5, 1.6e-5 for dx = 0.1, 0.05, 0.025.  Asserted: the bound holds while it is above the
+    floor (t <= 3 s), and the excess shrinks at least linearly with dx."""
+    excess = []
+    for dx in (0.1, 0.05):
+        sc = paper_scenario(plant="fd", dx=dx, t_final=5.0, disturbances=constant_disturbances(0.2, 0.2, 0.02))
+        r = simulate(sc)
+        lam = decay_rate_bound(sc.gains, sc.beam)
+        bound = r["V"][0] * np.exp(-lam * r["t"])
+        early = r["t"] <= 3.0
+        assert np.all(r["V"][early] <= bound[early] * (1 + 1e-6))
+        floor = dx / 4 * r["d_tilde"][:, -1] ** 2
+        assert np.all(r["V"] - bound <= floor + 1e-7)
+        excess.append((r["V"] - bound).max())
+    assert excess[1] < 0.6 * excess[0]
 
 
 def test_converge_quick_cli(tmp_path, capsys):
