@@ -72,7 +72,8 @@ def test_fd_lyapunov_bound_eq42_up_to_the_tip_node_floor():
     floor (t <= 3 s), and the excess shrinks at least linearly with dx."""
     excess = []
     for dx in (0.1, 0.05):
-        sc = paper_scenario(plant="fd", dx=dx, t_final=5.0, disturbances=constant_disturbances(0.2, 0.2, 0.02))
+        sc = paper_scenario(plant="fd", dx=dx, t_final=5.0,
+                            disturbances=constant_disturbances(0.2, 0.2, 0.02))
         r = simulate(sc)
         lam = decay_rate_bound(sc.gains, sc.beam)
         bound = r["V"][0] * np.exp(-lam * r["t"])
