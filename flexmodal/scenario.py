@@ -17,7 +17,8 @@ from .disturbances import Disturbances, paper_disturbances
 from .gains import PAPER_GAINS, Gains
 from .params import PAPER_BEAM, BeamParams
 
-__all__ = ["InitialConditions", "SolverSettings", "Scenario", "paper_scenario", "PLANTS", "THETA_DDOT"]
+__all__ = ["InitialConditions", "SolverSettings", "Scenario", "paper_scenario", "paper_fd_scenario",
+           "BUILTIN_SCENARIOS", "PLANTS", "THETA_DDOT"]
 
 PLANTS = ("modal", "fd")
 THETA_DDOT = ("true", "estimate")
@@ -174,3 +175,16 @@ def paper_scenario(**changes) -> Scenario:
     from dataclasses import replace
 
     return replace(Scenario(name="paper"), **changes)
+
+
+def paper_fd_scenario(**changes) -> Scenario:
+    """Section 5 on the finite-difference plant in the paper's own setting: dx = 0.1 m, explicit
+    classical RK4 with dt = 1e-4 s (``verification.fd_config.PAPER_FD``; ~40 s of wall time)."""
+    from dataclasses import replace
+
+    base = Scenario(name="paper-fd", plant="fd", dx=0.1, solver=SolverSettings(method="rk4", dt=1e-4))
+    return replace(base, **changes)
+
+
+#: Built-in scenarios by name (``flexmodal scenario show NAME``, ``flexmodal simulate --scenario NAME``).
+BUILTIN_SCENARIOS = {"paper": paper_scenario, "paper-fd": paper_fd_scenario}

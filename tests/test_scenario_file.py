@@ -251,3 +251,14 @@ def test_shown_paper_scenario_simulates_unchanged(tmp_path):
                        capture_output=True, text=True, cwd=ROOT)
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout)["status"] == "ok"
+
+
+def test_builtin_paper_fd_round_trips_and_is_the_paper_fd_config():
+    from flexmodal.scenario import paper_fd_scenario
+    from flexmodal.scenario_file import dump_scenario, parse_scenario
+    from verification.fd_config import PAPER_FD
+
+    sc = paper_fd_scenario()
+    assert (sc.plant, sc.dx, sc.solver.method, sc.solver.dt) == ("fd", PAPER_FD.dx, PAPER_FD.method, PAPER_FD.dt)
+    text = dump_scenario(sc)
+    assert parse_scenario(text).to_dict() == sc.to_dict()

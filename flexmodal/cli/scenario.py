@@ -17,12 +17,12 @@ import warnings
 from collections.abc import Callable
 from pathlib import Path
 
-from flexmodal.scenario import Scenario, paper_scenario
+from flexmodal.scenario import BUILTIN_SCENARIOS, Scenario
 
 HELP = "print a scenario as commented TOML ('show paper') or validate a scenario file ('check FILE')"
 
 #: Built-in scenarios by name.
-BUILTIN: dict[str, Callable[[], Scenario]] = {"paper": paper_scenario}
+BUILTIN: dict[str, Callable[[], Scenario]] = BUILTIN_SCENARIOS
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

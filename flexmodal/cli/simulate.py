@@ -8,7 +8,7 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
-from flexmodal.scenario import paper_scenario
+from flexmodal.scenario import BUILTIN_SCENARIOS, paper_scenario
 
 from ._common import print_json
 
@@ -16,7 +16,8 @@ HELP = "simulate the closed loop (default: the paper's scenario), write results,
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--scenario", metavar="FILE", help="scenario TOML file, or 'paper' (the default)")
+    parser.add_argument("--scenario", metavar="FILE",
+                        help="scenario TOML file, or a built-in name: paper (the default), paper-fd")
     parser.add_argument("--modes", type=int, default=None, metavar="N", help="modes of the modal plant")
     parser.add_argument("--t-final", type=float, default=None, metavar="T", help="horizon in s")
     parser.add_argument("--theta-ddot", choices=["true", "estimate"], default=None,
@@ -51,8 +52,8 @@ def _sample_times(text: str | None, t_final: float):
 
 def build_scenario(args: argparse.Namespace):
     """The scenario given by the options (file, then overrides)."""
-    if args.scenario == "paper":
-        sc = paper_scenario()
+    if args.scenario in BUILTIN_SCENARIOS:
+        sc = BUILTIN_SCENARIOS[args.scenario]()
     elif args.scenario:
         from flexmodal.scenario_file import load_scenario
 
