@@ -259,6 +259,7 @@ def test_builtin_paper_fd_round_trips_and_is_the_paper_fd_config():
     from verification.fd_config import PAPER_FD
 
     sc = paper_fd_scenario()
-    assert (sc.plant, sc.dx, sc.solver.method, sc.solver.dt) == ("fd", PAPER_FD.dx, PAPER_FD.method, PAPER_FD.dt)
+    expected = ("fd", PAPER_FD.dx, PAPER_FD.method, PAPER_FD.dt)
+    assert (sc.plant, sc.dx, sc.solver.method, sc.solver.dt) == expected
     text = dump_scenario(sc)
     assert parse_scenario(text).to_dict() == sc.to_dict()
