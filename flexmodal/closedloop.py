@@ -215,7 +215,7 @@ class ClosedLoop:
         """Closed-loop initial state; raises :class:`BarrierViolationError` if |e(0)| >= B anywhere."""
         sc = self.scenario
         ini = sc.initial
-        y0 = self.plant.initial_state(ini.theta, ini.theta_dot, ini.w0, ini.w_t0)
+        y0 = self.plant.initial_state(ini.theta, ini.theta_dot, *ini.fields(sc.beam))
         meas = self.plant.measure(y0)
         b = sc.bounds
         e1 = ini.theta - sc.theta_d

@@ -29,8 +29,12 @@ METHODS = ("LSODA", "DOP853", "RK45", "Radau", "BDF", "rk4")
 class InitialConditions:
     """Initial state: hub angle (rad) and rate (rad/s), deflection w(x,0) (m) and rate (m/s).
 
-    ``w0`` / ``w_t0`` are vectorised callables of x or None (zero).  The observer estimates
-    start at ``d0_hat``, ``dL_hat`` and ``d_hat`` (paper: 0).
+    The initial fields are given either as vectorised callables of x (``w0`` / ``w_t0``; None is
+    zero) or as modal amplitudes (``w0_modes`` / ``w_t0_modes``): ``w(x, 0) = sum_i a_i
+    phi_i(x) / phi_i(L)`` over the clamped-free tip-mass modes of the scenario's beam, so ``a_i``
+    is mode i's contribution to the tip deflection (m; m/s for the rate) and the same field is
+    used by either plant.  Giving both forms for the same field is an error.  The observer
+    estimates start at ``d0_hat``, ``dL_hat`` and ``d_hat`` (paper: 0).
     """
 
     theta: float = 0.2
@@ -41,10 +45,45 @@ class InitialConditions:
     dL_hat: float = 0.0
     d_hat: float = 0.0
     sources: dict[str, str] = field(default_factory=dict)
+    w0_modes: tuple[float, ...] = ()
+    w_t0_modes: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
         for name in ("theta", "theta_dot", "d0_hat", "dL_hat", "d_hat"):
             object.__setattr__(self, name, check_real(name, getattr(self, name)))
+        for name, fun in (("w0_modes", self.w0), ("w_t0_modes", self.w_t0)):
+            amps = getattr(self, name)
+            if isinstance(amps, str) or not hasattr(amps, "__iter__"):
+                raise ValueError(f"{name} must be a list of numbers (m per mode), got {amps!r}")
+            amps = tuple(check_real(f"{name}[{i}]", a) for i, a in enumerate(amps))
+            if len(amps) > 400:
+                raise ValueError(f"{name} may have at most 400 amplitudes, got {len(amps)}")
+            if amps and fun is not None:
+                field_name = name.removesuffix("_modes")
+                raise ValueError(f"give either {field_name} or {name}, not both")
+            object.__setattr__(self, name, amps)
+
+    def fields(self, params: BeamParams):
+        """The initial deflection and rate as callables of x (or None), for ``Plant.initial_state``."""
+        return (self.w0 if not self.w0_modes else _ModalField(params, self.w0_modes),
+                self.w_t0 if not self.w_t0_modes else _ModalField(params, self.w_t0_modes))
+
+
+@dataclass(frozen=True, eq=False)
+class _ModalField:
+    """``x -> sum_i a_i phi_i(x) / max|phi_i|`` over the clamped tip-mass modes (peak-normalised)."""
+
+    params: BeamParams
+    amplitudes: tuple[float, ...]
+
+    def __call__(self, x):
+        from .modes import clamped_modes
+
+        modes = clamped_modes(self.params, len(self.amplitudes))
+        x = np.asarray(x, dtype=float)
+        phi = modes.shapes(np.atleast_1d(x))
+        peak = np.abs(modes.shapes(np.linspace(0.0, self.params.L, 4001))).max(axis=1)
+        return (np.asarray(self.amplitudes) / peak) @ phi
 
 
 @dataclass(frozen=True)
@@ -159,7 +198,8 @@ class Scenario:
             "bounds": self.bounds.to_dict(),
             "disturbances": self.disturbances.to_dict(),
             "initial": {"theta": ini.theta, "theta_dot": ini.theta_dot, "d0_hat": ini.d0_hat,
-                        "dL_hat": ini.dL_hat, "d_hat": ini.d_hat, **ini.sources},
+                        "dL_hat": ini.dL_hat, "d_hat": ini.d_hat, **ini.sources,
+                        "w0_modes": list(ini.w0_modes), "w_t0_modes": list(ini.w_t0_modes)},
             "theta_d": self.theta_d,
             "t_final": self.t_final,
             "n_modes": self.n_modes,

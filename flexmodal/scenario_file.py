@@ -55,13 +55,13 @@ __all__ = ["SECTIONS", "load_scenario", "parse_scenario", "scenario_from_dict", 
 class _Key:
     """One key of the format: its kind, its documentation and, for formulas, its variables."""
 
-    kind: str  # "number", "integer", "string" or "formula"
+    kind: str  # "number", "integer", "string", "numbers" (array of numbers) or "formula"
     doc: str  # unit and meaning (the comment written by dump_scenario)
     variables: tuple[str, ...] = ()
     optional: bool = False  # may be unset (no default value): solver.dt, initial.w0, initial.w_t0
 
 
-_NUM, _INT, _STR = "number", "integer", "string"
+_NUM, _INT, _STR, _NUMS = "number", "integer", "string", "numbers"
 
 
 def _formula(variables: tuple[str, ...], doc: str, optional: bool = False) -> _Key:
@@ -110,6 +110,9 @@ SECTIONS: dict[str, dict[str, _Key]] = {
         "theta_dot": _Key(_NUM, "rad/s, joint rate"),
         "w0": _formula(("x",), "m, deflection w(x, 0), formula in x", optional=True),
         "w_t0": _formula(("x",), "m/s, deflection rate w_t(x, 0), formula in x", optional=True),
+        "w0_modes": _Key(_NUMS, "m, w(x, 0) as peak amplitudes of the clamped tip-mass modes "
+                                "(instead of w0)"),
+        "w_t0_modes": _Key(_NUMS, "m/s, w_t(x, 0) as modal peak amplitudes (instead of w_t0)"),
         "d0_hat": _Key(_NUM, "N m, observer estimate of d0 at t = 0"),
         "dL_hat": _Key(_NUM, "N, observer estimate of dL at t = 0"),
         "d_hat": _Key(_NUM, "N/m, observer estimate of d (uniform) at t = 0"),
@@ -290,6 +293,15 @@ def _convert(spec: _Key, label: str, value: Any, origin: str) -> Any:
         if isinstance(value, bool) or not isinstance(value, int):
             raise ValueError(f"{origin}: '{label}' must be an integer, got {_describe(value)}")
         return value
+    if spec.kind == _NUMS:
+        if not isinstance(value, list | tuple):
+            raise ValueError(f"{origin}: '{label}' must be an array of numbers, got {_describe(value)}")
+        out = []
+        for i, v in enumerate(value):
+            if isinstance(v, bool) or not isinstance(v, int | float):
+                raise ValueError(f"{origin}: '{label}[{i}]' must be a number, got {_describe(v)}")
+            out.append(float(v))
+        return tuple(out)
     if spec.kind == _STR:
         if not isinstance(value, str):
             raise ValueError(f"{origin}: '{label}' must be a string, got {_describe(value)}")
@@ -347,7 +359,12 @@ def _with_formulas(obj: Any, values: Mapping[str, tuple[str, Any]], origin: str,
             sources.pop(key, None)
         else:
             sources[key] = f.source
-    return replace(obj, **changes, **{source_field: sources}) if funcs else obj
+    if not funcs:
+        return obj
+    try:
+        return replace(obj, **changes, **{source_field: sources})
+    except ValueError as exc:  # e.g. a formula and modal amplitudes for the same field
+        raise _key_error(origin, next(iter(funcs.values()))[0], exc) from None
 
 
 def _spec_of(label: str) -> _Key:
@@ -449,7 +466,8 @@ def _values_of(sc: Scenario) -> dict[str, dict[str, Any]]:
         "bounds": {"B1": sc.bounds.B1, "B2": sc.bounds.B2,
                    "B3": _source("bounds.B3", sc.bounds.B3, sc.bounds.B3_source or None)},
         "disturbances": {},
-        "initial": {k: getattr(ini, k) for k in ("theta", "theta_dot", "d0_hat", "dL_hat", "d_hat")},
+        "initial": {k: getattr(ini, k) for k in ("theta", "theta_dot", "d0_hat", "dL_hat", "d_hat",
+                                                 "w0_modes", "w_t0_modes")},
         "solver": {k: getattr(sc.solver, k) for k in SECTIONS["solver"]},
     }
     for field, keys in ((dist.sources, ("d0", "dL", "d")), (ini.sources, ("w0", "w_t0"))):
@@ -480,6 +498,8 @@ def _source(label: str, fun: Any, src: str | None) -> str:
 def _toml_value(value: Any) -> str:
     if isinstance(value, bool):
         raise TypeError("booleans are not part of the scenario format")
+    if isinstance(value, tuple | list):
+        return "[" + ", ".join(_toml_float(float(v)) for v in value) + "]"
     if isinstance(value, str):
         return _toml_string(value)
     if isinstance(value, int):

@@ -263,3 +263,44 @@ def test_builtin_paper_fd_round_trips_and_is_the_paper_fd_config():
     assert (sc.plant, sc.dx, sc.solver.method, sc.solver.dt) == expected
     text = dump_scenario(sc)
     assert parse_scenario(text).to_dict() == sc.to_dict()
+
+
+def test_initial_deflection_as_modal_amplitudes():
+    import numpy as np
+
+    from flexmodal.modes import clamped_modes
+    from flexmodal.plant import galerkin_plant
+    from flexmodal.scenario_file import dump_scenario, parse_scenario
+    from verification.fd_plant import fd_plant
+
+    sc = parse_scenario("[initial]\nw0_modes = [0.002, -0.0002]\nw_t0_modes = [0.0, 0.001]\n")
+    assert sc.initial.w0_modes == (0.002, -0.0002) and sc.initial.w0 is None
+    assert parse_scenario(dump_scenario(sc)).to_dict() == sc.to_dict()
+    w0, wt0 = sc.initial.fields(sc.beam)
+    x = np.linspace(0, 1, 4001)
+    ms = clamped_modes(sc.beam, 2)
+    peaks = np.abs(ms.shapes(x)).max(axis=1)
+    phi = ms.shapes(x)
+    np.testing.assert_allclose(w0(x), 0.002 / peaks[0] * phi[0] - 0.0002 / peaks[1] * phi[1], atol=1e-15)
+    # the modal plant represents the field exactly: q = a_i / peak_i on modes 1 and 2
+    pl = galerkin_plant(sc.beam, 6)
+    y = pl.initial_state(0.2, 0.0, w0, wt0)
+    np.testing.assert_allclose(y[1:7], [0.002 / peaks[0], -0.0002 / peaks[1], 0, 0, 0, 0], atol=1e-13)
+    # and the FD plant samples the same field at its nodes
+    fd = fd_plant(sc.beam)
+    m = fd.measure(fd.initial_state(0.2, 0.0, w0, wt0))
+    np.testing.assert_allclose(m.w, w0(m.x), atol=1e-15)
+
+
+@pytest.mark.parametrize(("text", "words"), [
+    ('[initial]\nw0_modes = 0.1\n', ("initial.w0_modes", "array of numbers")),
+    ('[initial]\nw0_modes = [0.1, true]\n', ("initial.w0_modes[1]", "must be a number")),
+    ('[initial]\nw0 = "0.001*x"\nw0_modes = [0.001]\n', ("initial.w0", "either w0 or w0_modes")),
+])
+def test_modal_amplitude_errors(text, words):
+    from flexmodal.scenario_file import parse_scenario
+
+    with pytest.raises(ValueError) as exc:
+        parse_scenario(text, "s.toml")
+    for w in words:
+        assert w in str(exc.value)
