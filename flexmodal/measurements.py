@@ -73,6 +73,11 @@ class Plant(Protocol):
     The state ``y`` is a flat float array of length ``n_states``; its layout is the
     plant's business.  ``rhs`` must be affine in the forces: the closed loop relies on
     it to solve for theta_ddot exactly when the control law depends on it.
+
+    Optional: ``measure_many(Y)`` for a (n_t, n_states) array, returning batched
+    :class:`Measurements` (scalars as (n_t, 1) columns, fields as (n_t, n_nodes)); result
+    collection uses it when present (the Galerkin plant has it) and measures sample by sample
+    otherwise.
     """
 
     params: BeamParams
