@@ -28,7 +28,6 @@ import numpy as np
 
 from .laws.controller import BarrierController, ControlOutput, theta_ddot_estimate
 from .laws.observer import DisturbanceObserver, Estimates
-from .lyapunov import lyapunov_parts
 from .measurements import Measurements, Plant
 from .scenario import Scenario
 
@@ -232,14 +231,3 @@ class ClosedLoop:
                                    f"below B3(x) = {self.B3_nodes[i]:g}")
         phi = self.observer.initial_states(meas, ini.d0_hat, ini.dL_hat, ini.d_hat)
         return np.concatenate([y0, [phi[0], phi[1]], phi[2]])
-
-    # ---- derived signals for results --------------------------------------------------------
-    def lyapunov(self, t: float, Y: np.ndarray) -> dict[str, float]:
-        """V1, V2, V3, V_ob, V at one instant (eqs. 27-30, 15)."""
-        meas, est, _, (d0, dL, d), _, _ = self.evaluate(t, Y)
-        sc = self.scenario
-        return {k: float(v) for k, v in lyapunov_parts(
-            e1=meas.theta - sc.theta_d, e1_dot=meas.theta_dot, e2=meas.w_L, e2_dot=meas.w_t_L,
-            e3=meas.w, e3_dot=meas.w_t, weights=self.weights, I_h=sc.beam.I_h, m=sc.beam.m,
-            rho=sc.beam.rho, B1=sc.bounds.B1, B2=sc.bounds.B2, B3=self.B3_nodes,
-            d0_tilde=d0 - est.d0, dL_tilde=dL - est.dL, d_tilde=d - est.d).items()}

@@ -111,15 +111,15 @@ def collect(loop: ClosedLoop, t: np.ndarray, Y: np.ndarray) -> SimulationResult:
     nodes = {k: np.ascontiguousarray(v) for k, v in (("u", ctrl.u), ("d", d), ("d_hat", est.d))}
     w_nodes, w_t_nodes = meas.w, meas.w_t
     sig.update(scal)
+    sig.update(nodes)
+    sig["d0_tilde"] = sig["d0"] - sig["d0_hat"]
+    sig["dL_tilde"] = sig["dL"] - sig["dL_hat"]
+    sig["d_tilde"] = nodes["d"] - nodes["d_hat"]
     sig.update(lyapunov_parts(
         e1=scal["theta"] - sc.theta_d, e1_dot=scal["theta_dot"], e2=scal["w_tip"], e2_dot=scal["w_t_tip"],
         e3=w_nodes, e3_dot=w_t_nodes, weights=loop.weights, I_h=sc.beam.I_h, m=sc.beam.m, rho=sc.beam.rho,
-        B1=sc.bounds.B1, B2=sc.bounds.B2, B3=loop.B3_nodes, d0_tilde=scal["d0"] - scal["d0_hat"],
-        dL_tilde=scal["dL"] - scal["dL_hat"], d_tilde=nodes["d"] - nodes["d_hat"]))
-    sig["d0_tilde"] = sig["d0"] - sig["d0_hat"]
-    sig["dL_tilde"] = sig["dL"] - sig["dL_hat"]
-    sig.update(nodes)
-    sig["d_tilde"] = nodes["d"] - nodes["d_hat"]
+        B1=sc.bounds.B1, B2=sc.bounds.B2, B3=loop.B3_nodes, d0_tilde=sig["d0_tilde"],
+        dL_tilde=sig["dL_tilde"], d_tilde=sig["d_tilde"]))
     w, w_t = loop.plant.field(Y[:, : loop.ns].T, x_out)
     sig["w"], sig["w_t"] = w.T, w_t.T
     sig["w_max"] = np.abs(sig["w"]).max(axis=1)
