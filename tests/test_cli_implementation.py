@@ -6,6 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -131,3 +132,133 @@ def test_robustness_quick_json(tmp_path):
     assert axes == {"noise", "Ts", "mismatch"}
     assert all(0 <= row["t_reached"] <= study["t_final"] + 1e-9 for row in study["rows"])
     assert (tmp_path / "robustness.csv").exists() and (tmp_path / "fig_robustness_tip.png").exists()
+
+
+# ---- the sensor and actuator options that were TOML-only: one CLI run per flag (in process: fast) ----
+
+FAST = ("simulate", "--t-final", "0.05", "--modes", "4", "--dt-out", "1e-3", "--json", "--quiet",
+        "--no-figures", "--force")
+TS = 1e-3
+
+
+def _run_main(tmp_path, *extra):
+    """``flexmodal simulate`` in this process (the CLI's main()); the saved result."""
+    from flexmodal.cli import main
+    from flexmodal.results import load_result
+
+    assert main([*FAST, "--out", str(tmp_path), *extra]) == 0
+    return load_result(tmp_path / "results.npz")
+
+
+def test_quantise_flag_rounds_the_encoder_readings(tmp_path):
+    r = _run_main(tmp_path, "--sample-period", str(TS), "--quantise", "theta=1e-3")
+    assert r.meta["sensors"]["quantisation"] == {"theta": 1e-3}
+    k = r["theta_meas"] / 1e-3
+    assert np.abs(k - np.round(k)).max() < 1e-9  # multiples of the step up to the division's rounding
+    assert 0 < np.abs(r["theta_meas"] - r["theta"]).max() <= 0.5e-3 * (1 + 1e-12)  # |error| <= q/2
+
+
+def test_delay_flag_delays_every_reading_by_k_samples(tmp_path):
+    r = _run_main(tmp_path, "--sample-period", str(TS), "--delay", "3")
+    assert r.meta["sensors"]["delay"] == 3
+    # noise-free readings are the true signal three samples late (dt_out = Ts: one output per sample);
+    # theta is a state (exactly equal); w(L) is a row of modal values times the state, evaluated by the
+    # sensor's and the output's samplers in different summation orders (rtol 1e-12, atol 1e-15 m)
+    assert np.array_equal(r["theta_meas"][3:], r["theta"][:-3])
+    assert np.allclose(r["w_tip_meas"][3:], r["w_tip"][:-3], rtol=1e-12, atol=1e-15)
+    assert not np.allclose(r["w_tip_meas"][2:], r["w_tip"][:-2], rtol=1e-6, atol=0)  # not 2 samples
+
+
+def test_velocity_flag_selects_rate_sensors_or_backward_differences(tmp_path):
+    ex = _run_main(tmp_path / "e", "--sample-period", str(TS), "--velocity", "exact")
+    bw = _run_main(tmp_path / "b", "--sample-period", str(TS), "--velocity", "backward")
+    assert ex.meta["sensors"]["velocity"] == "exact" and bw.meta["sensors"]["velocity"] == "backward"
+    assert np.array_equal(ex["theta_dot_meas"], ex["theta_dot"])  # a rate sensor reads the state's rate
+    # a backward difference is (theta_k - theta_{k-1}) / Ts: compare with the readings themselves
+    # (rtol 1e-9: one subtraction and division of O(1) floats)
+    bd = np.diff(bw["theta_meas"]) / TS
+    assert np.allclose(bw["theta_dot_meas"][1:], bd, rtol=1e-9, atol=1e-12)
+
+
+def test_strain_gauges_flag_serves_the_spatial_derivatives_from_a_spline(tmp_path):
+    gauges = ",".join(f"{x:g}" for x in np.linspace(0.05, 0.95, 10))
+    r = _run_main(tmp_path, "--sample-period", str(TS), "--strain-gauges", gauges)
+    assert r.meta["sensors"]["strain_gauges"] == pytest.approx(np.linspace(0.05, 0.95, 10), abs=1e-12)
+    direct = _run_main(tmp_path / "d", "--sample-period", str(TS))  # w_xx(0) read by a root gauge
+    # the same plant states (the loop is the same up to the readings' O(h^2) spline error), so the
+    # readings differ by that error: w_xx at the root is extrapolated by the spline, not read
+    diff = np.abs(r["w_xx_root_meas"][1:] - direct["w_xx_root_meas"][1:])
+    assert diff.max() > 1e-9 * np.abs(direct["w_xx_root_meas"]).max()
+
+
+def test_deflection_flag_takes_w_from_the_gauges(tmp_path):
+    r = _run_main(tmp_path, "--sample-period", str(TS), "--strain-gauges", "0.1,0.3,0.5,0.7,0.9",
+                  "--deflection", "strain")
+    assert r.meta["sensors"]["deflection"] == "strain"
+    pt = _run_main(tmp_path / "p", "--sample-period", str(TS), "--strain-gauges", "0.1,0.3,0.5,0.7,0.9")
+    # a point sensor reads w(L) exactly (up to the samplers' summation order: rtol 1e-12, atol 1e-15 m);
+    # the double integral of the gauges' spline does not
+    assert np.allclose(pt["w_tip_meas"], pt["w_tip"], rtol=1e-12, atol=1e-15)
+    assert not np.allclose(r["w_tip_meas"][1:], r["w_tip"][1:], rtol=1e-6, atol=0)
+
+
+def test_rate_limit_flag_bounds_the_change_per_sample(tmp_path):
+    r = _run_main(tmp_path, "--sample-period", str(TS), "--rate-limit", "u0=5")
+    assert r.meta["actuators"]["rate_limit"] == {"u0": 5.0}
+    steps = np.abs(np.diff(r["u0"]))
+    assert steps.max() <= 5.0 * TS * (1 + 1e-9)  # 5 N m/s x 1 ms; 1e-9: float rounding of the clip
+    assert steps.max() >= 5.0 * TS * (1 - 1e-9)  # and the limit is active (the command jumps faster)
+
+
+def test_lag_flag_filters_the_hub_torque(tmp_path):
+    r = _run_main(tmp_path, "--sample-period", str(TS), "--lag", "u0=0.01")
+    assert r.meta["actuators"]["lag"] == {"u0": 0.01}
+    a = np.exp(-TS / 0.01)  # exact ZOH discretisation of tau y' + y = u
+    # rtol/atol 1e-12: the recursion is evaluated in the same floats
+    assert np.allclose(r["u0"][1:], a * r["u0"][:-1] + (1 - a) * r["u0_cmd"][:-1], rtol=1e-12, atol=1e-12)
+
+
+def test_patches_flag_makes_u_piecewise_constant(tmp_path):
+    r = _run_main(tmp_path, "--patches", "4")  # also on the continuous loop (Ts = 0)
+    x = r["x_nodes"]
+    for j in range(4):
+        sel = (x >= j / 4) & (x < (j + 1) / 4)
+        assert sel.any() and np.ptp(r["u"][:, sel], axis=1).max() == 0.0  # one value per patch, exactly
+    assert np.ptp(r["u"][-1]) > 0  # and the patches differ (the field is not constant)
+
+
+@pytest.mark.parametrize("args, words", [
+    (("--quantise", "theta=1e-3"), ("--quantise", "--sample-period")),
+    (("--sample-period", "1e-3", "--quantise", "thet=1"), ("--quantise", "allowed: theta")),
+    (("--sample-period", "1e-3", "--quantise", "theta=-1"), ("--quantise theta", ">= 0")),
+    (("--sample-period", "1e-3", "--delay", "x"), ("--delay", "integer >= 0")),
+    (("--sample-period", "1e-3", "--delay", "-1"), ("--delay", "integer >= 0")),
+    (("--velocity", "fast"), ("--velocity", "backward, exact")),
+    (("--sample-period", "1e-3", "--strain-gauges", "0.1,abc"), ("--strain-gauges", "positions in m")),
+    (("--sample-period", "1e-3", "--strain-gauges", "0.1,2"), ("--strain-gauges", "[0, L = 1] m")),
+    (("--sample-period", "1e-3", "--strain-gauges", "0.5"), ("--strain-gauges", "at least 2")),
+    (("--sample-period", "1e-3", "--deflection", "strain"), ("--deflection strain", "--strain-gauges")),
+    (("--deflection", "lines"), ("--deflection", "point, strain")),
+    (("--sample-period", "1e-3", "--rate-limit", "u0=0"), ("--rate-limit u0", "> 0")),
+    (("--sample-period", "1e-3", "--rate-limit", "uX=1"), ("--rate-limit", "allowed: u0, uL, u")),
+    (("--lag", "u0=0.01"), ("--lag", "--sample-period")),
+    (("--sample-period", "1e-3", "--lag", "u0=-1"), ("--lag u0", "> 0")),
+    (("--patches", "-2"), ("--patches", "integer >= 0")),
+    (("--patches", "2.5"), ("--patches", "integer >= 0")),
+])
+def test_bad_sensor_and_actuator_flags_are_one_line_usage_errors(args, words, capsys):
+    from flexmodal.cli import main
+
+    assert main([*FAST, *args]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and err.count("\n") == 1, err
+    for w in words:
+        assert w in err, (w, err)
+
+
+def test_robustness_unknown_controller_is_a_usage_error(capsys):
+    from flexmodal.cli import main
+
+    assert main(["robustness", "--controllers", "paper,nope", "--quick"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--controllers" in err and "nope" in err and "boundary_pd" in err, err

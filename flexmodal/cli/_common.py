@@ -10,7 +10,7 @@ from dataclasses import replace
 from flexmodal.params import PAPER_BEAM, BeamParams
 
 __all__ = ["add_beam_arguments", "beam_from_args", "print_json", "check_solver_range", "check_fd_range",
-           "MU_MAX", "ETA_MAX"]
+           "add_study_arguments", "study_progress", "MU_MAX", "ETA_MAX"]
 
 #: Largest tip-mass ratio m/(rho L) and hub ratio I_h/(rho L^3) the mode solvers are tested for
 #: (beyond them the frequency equations' roots crowd together and the Brent brackets fail:
@@ -45,6 +45,39 @@ def beam_from_args(args: argparse.Namespace, base: BeamParams = PAPER_BEAM, *,
     overrides = {field: getattr(args, f"beam_{field}") for _, field, _ in _BEAM_OPTIONS
                  if getattr(args, f"beam_{field}", None) is not None}
     return replace(base, **overrides) if overrides else base
+
+
+def add_study_arguments(parser: argparse.ArgumentParser, *, quick: str, out_default: str,
+                        out_metavar: str = "DIR", out_help: str | None = None) -> None:
+    """Add a study command's ``--quick``, ``--json``, ``--out``, ``--quiet``.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+    quick : str
+        What ``--quick`` runs (help text).
+    out_default : str
+        Default of ``--out`` (a folder or file name, relative to the working directory).
+    out_metavar : str
+        ``DIR`` or ``FILE``.
+    out_help : str, optional
+        Help of ``--out``; default "where to save the study (default ./OUT_DEFAULT)".
+    """
+    parser.add_argument("--quick", action="store_true", help=quick)
+    parser.add_argument("--json", action="store_true", help="print the study as JSON")
+    parser.add_argument("--out", metavar=out_metavar, default=out_default,
+                        help=out_help or f"where to save the study (default ./{out_default})")
+    parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
+
+
+def study_progress(args: argparse.Namespace, command: str):
+    """A progress callback ``msg -> None`` printing ``[command] msg`` on stderr (nothing with --quiet)."""
+
+    def progress(msg: str) -> None:
+        if not args.quiet:
+            print(f"[{command}] {msg}", file=sys.stderr, flush=True)
+
+    return progress
 
 
 def print_json(obj: object) -> None:
