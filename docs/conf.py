@@ -30,7 +30,8 @@ extensions = [
 
 source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
 root_doc = "index"
-exclude_patterns = ["_build", "_ext", "convergence/convergence_tables.md", "**/README.md"]
+exclude_patterns = ["_build", "_ext", "convergence/convergence_tables.md", "robustness/robustness_tables.md",
+                    "**/README.md"]
 nitpicky = True  # a reference to a project object that does not resolve is a warning (so an error)
 # targets outside the project: no intersphinx (the build must not need the network)
 nitpick_ignore_regex = [

@@ -262,3 +262,37 @@ def test_robustness_unknown_controller_is_a_usage_error(capsys):
     assert main(["robustness", "--controllers", "paper,nope", "--quick"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--controllers" in err and "nope" in err and "boundary_pd" in err, err
+
+
+# ---- the "Must show" reliability points on a registered boundary controller -------------------------
+
+def _main_json(capsys, *args):
+    from flexmodal.cli import main
+
+    rc = main(list(args))
+    out = capsys.readouterr().out
+    return rc, json.loads(out)
+
+
+def test_boundary_controller_seed_reproduces_the_samples_and_another_seed_changes_them(capsys):
+    """As test_seed_reproduces_the_samples_and_another_seed_changes_them, for boundary_barrier (its
+    laws and observer read the noisy encoder, its rate by backward differences)."""
+    args = ("simulate", "--controller", "boundary_barrier", "--sample-period", "1e-3", "--noise-std",
+            "theta=1e-5", "--t-final", "0.3", "--sample-times", "0,0.1,0.2,0.3", "--json", "--quiet")
+    (ra, a), (rb, b), (rc, c) = (_main_json(capsys, *args, "--seed", s) for s in ("1", "1", "2"))
+    assert ra == rb == rc == 0
+    assert a["samples"] == b["samples"]
+    assert a["samples"]["theta"][1:] != c["samples"]["theta"][1:]
+    assert a["samples"]["theta"][0] == c["samples"]["theta"][0]  # t = 0: the true initial state
+
+
+@pytest.mark.parametrize("ts", ["0", "1e-3"])
+def test_boundary_controller_saturated_tip_force_is_reported(ts, capsys):
+    """boundary_barrier's tip force peaks at 2.1 N on the paper scenario (20 s), so its own limit of
+    interest is lower: uL <= 0.5 N is active over the first 0.3 s on the continuous loop and on the
+    digital one; the run ends ok or with a barrier report, and saturation.uL is a fraction."""
+    rc, s = _main_json(capsys, "simulate", "--controller", "boundary_barrier", "--saturate", "uL=0.5",
+                       "--sample-period", ts, "--t-final", "0.3", "--json", "--quiet")
+    assert (rc, s["status"]) in ((0, "ok"), (1, "barrier_violated"))
+    assert 0.0 < s["saturation"]["uL"] <= 1.0
+    assert s["peaks"]["uL"] <= 0.5 * (1 + 1e-12)  # the clip is exact; 1e-12 for the float compare

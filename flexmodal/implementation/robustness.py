@@ -322,10 +322,10 @@ def _panel(ax, agg: list[dict], names, axis: str, metric: str) -> None:
            and a[metric] > 0]
     y_top = max(top) * 3 if top else 1.0
     for name in names:
-        pts = [a for a in agg if a["controller"] == name and a["axis"] == axis and a[metric] is not None]
-        if not pts:
-            continue
-        ok = [a for a in pts if not a["diverged"]]
+        pts = [a for a in agg if a["controller"] == name and a["axis"] == axis]
+        ok = [a for a in pts if not a["diverged"] and a[metric] is not None]
+        if not ok and not any(a["diverged"] for a in pts):
+            continue  # the controller has no such input
         line, = ax.plot([a["value"] for a in ok], [a[metric] for a in ok], "o-", label=name)
         hit = [(a["value"], a[metric]) for a in ok if a["barrier"] > 0]
         if hit:
@@ -363,10 +363,11 @@ def figures(study: dict, out: Path) -> list[Path]:
                 ax.set_xlabel(xlabel)
                 ax.set_ylabel(ylabel)
                 ax.grid(True, which="both", alpha=0.3)
-        axs[0, 0].legend(fontsize=7)
+        handles, labels = axs[0, 0].get_legend_handles_labels()
+        fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8)
         fig.suptitle(f"robustness, paper scenario, {study['t_final']:g} s horizon "
                      "(x: barrier reached; triangle at the top: diverged)")
-        fig.tight_layout()
+        fig.tight_layout(rect=(0, 0.06 / len(metrics_), 1, 1))
         p = out / fname
         fig.savefig(p, dpi=100)
         plt.close(fig)
