@@ -124,14 +124,22 @@ def test_mismatch_that_reaches_a_barrier_exits_1():
 
 @pytest.mark.slow
 def test_robustness_quick_json(tmp_path):
-    r = cli("robustness", "--quick", "--json", "--quiet", "--out", str(tmp_path))
+    """The command end to end on three controllers (paper_no_u's continuous mismatch runs are the
+    slow part of the full study and add nothing to this check)."""
+    r = cli("robustness", "--quick", "--json", "--quiet", "--out", str(tmp_path),
+            "--controllers", "paper,boundary_pd,boundary_pd_shear")
     assert r.returncode == 0, r.stderr
     study = json.loads(r.stdout)
-    assert "paper" in study["controllers"]
+    assert study["controllers"] == ["paper", "boundary_pd", "boundary_pd_shear"]
     axes = {row["axis"] for row in study["rows"]}
     assert axes == {"noise", "Ts", "mismatch"}
     assert all(0 <= row["t_reached"] <= study["t_final"] + 1e-9 for row in study["rows"])
-    assert (tmp_path / "robustness.csv").exists() and (tmp_path / "fig_robustness_tip.png").exists()
+    # the shear law's digital loop at Ts = 1 ms diverges (docs/implementation.md), the PD's does not
+    ts1 = {row["controller"]: row for row in study["rows"] if row["axis"] == "Ts" and row["value"] == 1e-3}
+    assert ts1["boundary_pd_shear"]["diverged"] and not ts1["boundary_pd"]["diverged"]
+    for name in ("robustness.csv", "robustness_tables.md", "fig_robustness_tip.png",
+                 "fig_robustness_effort.png", "fig_robustness_field.png"):
+        assert (tmp_path / name).exists(), name
 
 
 # ---- the sensor and actuator options that were TOML-only: one CLI run per flag (in process: fast) ----
@@ -262,6 +270,9 @@ def test_robustness_unknown_controller_is_a_usage_error(capsys):
     assert main(["robustness", "--controllers", "paper,nope", "--quick"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--controllers" in err and "nope" in err and "boundary_pd" in err, err
+    assert main(["robustness", "--controllers", ",", "--quick"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--controllers needs at least one name" in err, err
 
 
 # ---- the "Must show" reliability points on a registered boundary controller -------------------------

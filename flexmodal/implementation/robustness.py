@@ -64,6 +64,8 @@ def controllers(only=None) -> tuple[str, ...]:
 
     names = list_controllers()
     if only is not None:
+        if not only:
+            raise ValueError(f"--controllers needs at least one name (registered: {', '.join(names)})")
         bad = [n for n in only if n not in names]
         if bad:
             raise ValueError(f"--controllers: unknown controller(s) {', '.join(bad)} "
