@@ -86,8 +86,9 @@ class FDConfig:
         solver configuration of a simulation; ``dt`` is the RK4 step or, adaptive, the output interval)."""
         if solver.method == "rk4":
             return cls(dx=dx, dt=solver.dt, method="rk4")
+        ivp = solver.method if solver.method in IVP_METHODS else "LSODA"  # etd4: closed loops only
         return cls(dx=dx, dt=solver.dt_out, method="solve_ivp", rtol=solver.rtol, atol=solver.atol,
-                   ivp_method=solver.method)
+                   ivp_method=ivp)
 
 
 #: The paper's grid (section 5): dx = 0.1 m, dt = 1e-4 s, classical RK4.

@@ -127,13 +127,18 @@ def integrate(
 ) -> IntegrationOutcome:
     """Integrate ``y' = fun(t, y)`` from 0 to ``t_final``, sampling at ``t_eval``.
 
-    ``jac`` (adaptive implicit methods only) is passed to the ``OdeSolver``.  ``monitor(y)`` returns a
-    vector that must stay positive; the first component to reach
+    ``jac`` (adaptive implicit methods) is passed to the ``OdeSolver``; for ``method="etd4"``
+    (:class:`flexmodal.exponential.ETDRK4`, fixed step ``dt``) it is the matrix of the linear part.
+    ``monitor(y)`` returns a vector that must stay positive; the first component to reach
     zero stops the run at the located crossing time.  ``nonfinite`` exceptions raised by
     ``fun`` stop the run and are reported, keeping the samples so far.
     """
     if method == "rk4":
         solver = RK4(fun, 0.0, y0, t_final, dt)
+    elif method == "etd4":  # exponential RK4: jac is the linear part (a matrix) it integrates exactly
+        from .exponential import ETDRK4
+
+        solver = ETDRK4(fun, 0.0, y0, t_final, dt, jac)
     else:
         cls = getattr(scipy.integrate, method)
         kw = {} if jac is None else {"jac": jac}

@@ -26,7 +26,7 @@ __all__ = ["InitialConditions", "SolverSettings", "Scenario", "paper_scenario", 
 PLANTS = ("modal", "fd")
 #: How the controller gets theta_ddot: the closed loop's exact value or the causal estimate.
 THETA_DDOT = ("true", "estimate")
-METHODS = ("LSODA", "DOP853", "RK45", "Radau", "BDF", "rk4")
+METHODS = ("LSODA", "DOP853", "RK45", "Radau", "BDF", "rk4", "etd4")
 
 
 @dataclass(frozen=True, eq=False)
@@ -103,7 +103,9 @@ class SolverSettings:
         at rtol 1e-8 against 6 704 for DOP853, with a time-integration error of 8e-10 rad in theta,
         well below the N = 8 truncation error of 1e-7 rad; ``docs/performance.md``), another
         ``solve_ivp`` method (``"DOP853"``, ...), or ``"rk4"`` (classical fixed step, the FD paper
-        setting).
+        setting), or ``"etd4"`` (exponential RK4 on the closed loop's Jacobian, fixed step ``dt``,
+        default ``dt_out / 20``: :mod:`flexmodal.exponential`; for the stiff, lightly damped
+        boundary-controlled loops).
     rtol, atol : float
         Tolerances of adaptive methods.
     dt : float or None
@@ -117,7 +119,7 @@ class SolverSettings:
     """
 
     method: str = field(default="LSODA", metadata={
-        "doc": '"LSODA", "DOP853", "RK45", "Radau", "BDF" or "rk4" (fixed step dt)'})
+        "doc": '"LSODA", "DOP853", "RK45", "Radau", "BDF", "rk4" (fixed step dt) or "etd4"'})
     rtol: float = field(default=1e-8, metadata={"doc": "relative tolerance of adaptive methods"})
     atol: float = field(default=1e-10, metadata={"doc": "absolute tolerance of adaptive methods"})
     dt: float | None = field(default=None, metadata={"doc": 's, fixed step of "rk4"', "optional": True})

@@ -92,8 +92,15 @@ def simulate(scenario: Scenario, plant: Plant | None = None, progress=None, loop
     t_eval = sample_times(scenario.t_final, s.dt_out)
     tol = s.barrier_tol
     monitor = (lambda Y: loop.margins(Y) - tol) if loop.constraints else None
+    jac, dt = None, s.dt
+    if s.method in ("BDF", "Radau", "etd4"):  # the closed loop's Jacobian (flexmodal.jacobian)
+        from .jacobian import LoopJacobian
+
+        lj = LoopJacobian(loop.rhs, Y0)
+        jac = lj.matrix if s.method == "etd4" else lj.for_solver()
+        dt = s.dt if s.dt is not None or s.method != "etd4" else s.dt_out / 20
     out = integrate(loop.rhs, scenario.t_final, Y0, t_eval, method=s.method, rtol=s.rtol, atol=s.atol,
-                    dt=s.dt, monitor=monitor, progress=progress, nonfinite=NonFiniteSignalError)
+                    dt=dt, monitor=monitor, progress=progress, nonfinite=NonFiniteSignalError, jac=jac)
     return finish(loop, out, time.perf_counter() - t_start)
 
 

@@ -40,8 +40,8 @@ def test_listed_by_the_cli(capsys):
                                                   {"name": "phiL", "kind": "scalar"}]
     assert recs["boundary_barrier"]["constraints"] == ["theta", "w@tip"]
     assert recs["paper_no_u"]["inputs"] == ["u0", "uL"]
-    # the paper keeps its own default integrator; the stiff boundary loops prefer BDF
-    assert recs["paper"]["solver_method"] is None and recs["boundary_pd"]["solver_method"] == "BDF"
+    # the paper keeps its own default integrator; the stiff boundary loops prefer etd4
+    assert recs["paper"]["solver_method"] is None and recs["boundary_pd"]["solver_method"] == "etd4"
 
 
 def test_cli_takes_the_preferred_method_only_when_none_is_given():
@@ -51,7 +51,7 @@ def test_cli_takes_the_preferred_method_only_when_none_is_given():
 
     p = argparse.ArgumentParser()
     add_arguments(p)
-    assert build_scenario(p.parse_args(["--controller", "boundary_pd"])).solver.method == "BDF"
+    assert build_scenario(p.parse_args(["--controller", "boundary_pd"])).solver.method == "etd4"
     assert build_scenario(p.parse_args(["--controller", "boundary_pd", "--method", "LSODA"])).solver.method \
         == "LSODA"
     assert build_scenario(p.parse_args(["--controller", "paper"])).solver.method == "LSODA"

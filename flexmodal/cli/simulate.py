@@ -49,7 +49,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help=f"FD grid step in m (default {d.dx:g}; FD plant only)")
     parser.add_argument("--method", choices=METHODS, default=None,
                         help=f"time integrator (default {d.solver.method}, or rk4 when --dt is given, or the "
-                             "--controller's preferred method, e.g. BDF for the boundary controllers)")
+                             "--controller's preferred method, e.g. etd4 for the boundary controllers)")
     parser.add_argument("--dt", type=float, default=None,
                         help="fixed RK4 step in s (FD paper setting: 1e-4); implies --method rk4")
     parser.add_argument("--dt-out", type=float, default=None, metavar="DT",
@@ -145,7 +145,7 @@ def build_scenario(args: argparse.Namespace):
     if args.controller is not None and method is None and args.dt is None:
         from flexmodal.controllers import get_controller
 
-        preferred = get_controller(sc.controller).solver_method  # e.g. "BDF" for the stiff boundary loops
+        preferred = get_controller(sc.controller).solver_method  # e.g. "etd4" for the stiff boundary loops
         if preferred is not None and preferred != sc.solver.method:
             sc = replace(sc, solver=replace(sc.solver, method=preferred, dt=None))
     if sc.plant == "modal" and args.dx is not None:

@@ -18,9 +18,11 @@ The laws are called with the numpy backend here and with the SymPy backend in
 angle is the scenario's ``theta_d`` (the gains' ``theta_d`` field is replaced by it); the barrier
 bounds are the gains' ``B1``, ``B2`` (defaults: the paper's bounds).
 
-Without stiffness cancellation these closed loops are stiff (the beam's bending modes grow like
-N^2 in frequency), so each declares ``solver_method = "BDF"``, used by the CLI
-when no ``--method`` is given.
+Without stiffness cancellation these closed loops keep the beam's bending modes (their frequencies
+grow like N^2) and the top ones are almost undamped, so each declares ``solver_method = "etd4"``
+(exponential RK4 on the closed loop's Jacobian, :mod:`flexmodal.exponential`), used by the CLI and
+``flexmodal compare`` when no ``--method`` is given.  Measured on the 20 s paper scenario, boundary
+PD at N = 32: BDF 1477 s wall, etd4 16 s, peak uL equal to 2e-9 (``docs/controllers.md``).
 """
 
 from __future__ import annotations
@@ -70,11 +72,11 @@ def _plant_symbols():
 
 
 class BoundaryController(Controller):
-    """Base of the boundary plug-ins: inputs u0 and uL, BDF preferred, gains with the scenario's theta_d
+    """Base of the boundary plug-ins: inputs u0 and uL, etd4 preferred, gains with the scenario's theta_d
     (as ``self.g``)."""
 
     inputs = ("u0", "uL")
-    solver_method = "BDF"
+    solver_method = "etd4"
 
     def __init__(self, scenario, x_nodes, node_weights) -> None:
         super().__init__(scenario, x_nodes, node_weights)
@@ -277,7 +279,7 @@ class PaperNoU(PaperController):
     claims = ("paper_no_u.field_conserved",)
     claim_modules = (("paper_no_u", "flexmodal.derivation.boundary:paper_no_u_claims"),)
     paper_figures = False
-    solver_method = "BDF"  # the field keeps its bending stiffness (nothing cancels it without u)
+    solver_method = "etd4"  # the field keeps its bending stiffness (nothing cancels it without u)
 
     def constraints(self) -> tuple[Constraint, ...]:
         """B1 and B2 (nothing acts on the field, so B3 is only reported as ``margin_B3``)."""
