@@ -30,7 +30,8 @@ attributes:
     The time integrator its closed loop prefers (e.g. ``"etd4"`` for loops that keep the beam's
     bending stiffness, which are stiff and lightly damped), or None for the scenario's default
     (``"LSODA"``).  The CLI uses it when the controller is chosen with ``--controller`` and no
-    ``--method``/``--dt`` is given; :func:`flexmodal.simulate.simulate` itself never changes a scenario's solver.
+    ``--method``/``--dt`` is given; :func:`flexmodal.simulate.simulate` itself never changes a
+    scenario's solver.
 ``claim_modules``
     Where the checker finds them: ``(group, "module:function")`` pairs, the function returning a
     list of :class:`derivation.claims.Claim` (imported only by the checker).
