@@ -28,6 +28,8 @@ SPECTRUM = ROOT / "docs" / "controllers" / "spectrum.json"
 PAGE = ROOT / "docs" / "controllers.md"
 #: python-control linearisation spectra (``python -m flexmodal.verification.compare --spectra``).
 LINEARISED = ROOT / "docs" / "controllers" / "linearised.json"
+#: Decay rates measured from simulation (``python -m flexmodal.verification.boundary_decay``).
+DECAY = ROOT / "docs" / "controllers" / "decay.json"
 #: Effort convergence on the paper scenario (``flexmodal simulate --json`` summaries).
 EFFORT = ROOT / "docs" / "controllers" / "effort.json"
 #: The comparison (``flexmodal compare``, saved by ``python -m flexmodal.verification.compare``).
@@ -288,8 +290,22 @@ def numerics_sections(lam: float) -> list[str]:
          "Registered in `flexmodal/controllers/boundary.py` (laws from `flexmodal/laws/boundary.py`, "
          "numpy backend; `symbolic()` calls the same functions with SymPy). Without stiffness "
          "cancellation the loops keep the beam's highest bending modes (nearly undamped for the PD "
-         "variants), so they declare `solver_method = \"BDF\"`, which `flexmodal simulate --controller "
-         "NAME` uses when no `--method` is given; the paper keeps LSODA.", "",
+         "variants: at N = 16 the top pair is -0.00024 +- 7259i 1/s), so they declare "
+         "`solver_method = \"etd4\"`, which `flexmodal simulate --controller NAME` and `flexmodal "
+         "compare` use when no `--method` is given; the paper keeps LSODA (its runs are unchanged).", "",
+         "`etd4` (`flexmodal/exponential.py`) is Cox-Matthews' exponential RK4 with the closed loop's "
+         "Jacobian at the initial state (`flexmodal/jacobian.py`) as the linear part, integrated exactly "
+         "(matrix exponential and phi-functions, once per step size); the stages see only the rest "
+         "(disturbances, the barrier laws' nonlinearity). Fixed step, default dt_out/20 = 0.5 ms. "
+         "BDF and Radau now receive the same Jacobian (constant for the affine PD loops). Measured on "
+         "the 20 s paper scenario: boundary_pd N = 32 took 1477 s with BDF and 16 s with etd4 (peak uL "
+         "0.3030402850 / 0.3030402855), FD dx = 0.025 1229 s / 24 s (0.3030561275 / 0.3030561286). "
+         "Over 1 s at N = 16 (boundary_pd): BDF 30 245 evaluations / 7.1 s, BDF with the Jacobian "
+         "30 881 / 5.1 s, Radau with it 85 095 / 8.7 s, LSODA 68 888 / 3.9 s, etd4 (1 ms) 4 001 / 2.7 s: "
+         "the Jacobian saves BDF its finite-difference columns but not its steps, which follow the "
+         "undamped top mode; only the exponential step does not. Step check: boundary_barrier N = 16, "
+         "1 s, peak uL 2.1210261 / 2.1210210 at 1 / 0.5 ms against 2.1210207 (BDF, rtol 1e-8): "
+         "the error falls 15x per halving (fourth order).", "",
          "| controller | measures | inputs | states | solver | claims |", "|---|---|---|---|---|---|"]
     for name in ("paper", "paper_no_u", "boundary_pd", "boundary_pd_shear", "boundary_pd_damped",
                  "boundary_barrier"):
@@ -328,19 +344,21 @@ def numerics_sections(lam: float) -> list[str]:
               "boundary-controller rows agree with the central-difference matrices of "
               "`docs/controllers/spectrum.json` (a test holds them to 1e-6 relative, 1e-4 for the "
               "nonlinear barrier law).", ""]
+    L += decay_section(lam)
     eff = _load(EFFORT)
     L += ["## Effort convergence on the paper scenario", ""]
     if eff is None:
         L += ["Not measured yet.", ""]
     else:
         L += [eff["note"], "",
-              "| controller | plant | N or dx | status | peak u0 N m | peak uL N | command |",
-              "|---|---|---|---|---|---|---|"]
+              "| controller | plant | N or dx | status | peak u0 N m | peak uL N | wall s | command |",
+              "|---|---|---|---|---|---|---|---|"]
         for r in eff["runs"]:
             pk = r.get("peaks") or {}
             L.append(f"| `{r['controller']}` | {r['plant']} | {r['size']} | {r.get('status', 'not run')} | "
-                     f"{_g(pk.get('u0'), 6)} | {_g(pk.get('uL'), 6)} | `{r['command']}` |")
-        L.append("")
+                     f"{_g(pk.get('u0'), 6)} | {_g(pk.get('uL'), 6)} | {_g(r.get('wall_time_s'), 3)} | "
+                     f"`{r['command']}` |")
+        L += [""] + effort_ratios(eff) + [""]
     cmp_ = _load(COMPARE)
     L += ["## Comparison on the paper scenario", ""]
     if cmp_ is None:
@@ -371,6 +389,62 @@ def numerics_sections(lam: float) -> list[str]:
               "`python -m flexmodal.verification.compare --figures`):",
               "", "![theta, w(L) and inputs](controllers/compare_signals.png)", "",
               "![w(x, t) per controller](controllers/compare_field.png)", ""]
+    return L
+
+
+def effort_ratios(eff: dict) -> list[str]:
+    """One line per controller and plant: the ratio of the peaks between the two resolutions."""
+    by = {}
+    for r in eff["runs"]:
+        by.setdefault((r["controller"], r["plant"]), []).append(r)
+    out = []
+    for (name, plant), rows in by.items():
+        if len(rows) != 2 or any(not r.get("peaks") for r in rows):
+            continue
+        a, b = rows
+        res = "N 16 -> 32" if plant == "modal" else "dx 0.05 -> 0.025"
+        parts = [f"{k} x{b['peaks'][k] / a['peaks'][k]:.4f}" for k in ("u0", "uL") if a["peaks"].get(k)]
+        out.append(f"* `{name}`, {plant}, {res}: " + ", ".join(parts))
+    out += ["", "Boundary PD (both variants) and the boundary barrier controller: effort converges (ratios "
+            "within 10 %, the issue's criterion). The paper's tip effort grows (x8.3 over N 16 -> 32, like "
+            "N^3). `paper_no_u` does **not** grow: its peak uL is the t = 0 value 17.46 N at every "
+            "resolution, uL(0) = m L theta''(0) = 0.6 (u0(0) + d0(0))/I_h = 0.6 (14.35 + 0.2)/0.5 N (the "
+            "channel of eq. (25) vanishes at e2 = w(L) = 0; u0(0) is the hub barrier 1e-3 rad from B1), "
+            "and after the first 0.5 s its peak is 1.021 / 1.026 N (N = 16 / 32) "
+            "and 0.943 / 1.048 N (dx = 0.05 / 0.025), RMS 0.494 / 0.497 N. The issue expected > 3x because "
+            "c. still cancels the tip shear; measured, the cancelled shear EI w_xxx(L) converges once u(x) "
+            "is gone: the paper's growth comes from u(x) (it cancels EI w_xxxx at every node and its B3 "
+            "channel, with B3(0) = 0, roughens the field), not from the tip law. The slow test "
+            "`test_paper_tip_effort_grows_on_the_paper_scenario[paper_no_u]` states the issue's "
+            "expectation and is marked xfail (strict) with these numbers."]
+    return out
+
+
+def decay_section(lam: float) -> list[str]:
+    """Decay rates measured from simulation against the proof's lambda (from decay.json)."""
+    dec = _load(DECAY)
+    L = ["## Decay rate measured from simulation", ""]
+    if dec is None:
+        return L + ["Not measured yet (`python -m flexmodal.verification.boundary_decay`).", ""]
+    Ns = sorted({r["n_modes"] for r in dec["runs"]})
+    L += [f"`{dec['command']}`: the paper scenario's initial state without disturbances, "
+          f"{dec['t_final']:g} s, etd4, modal plant. Rate = least-squares slope of -ln E_cl (1/s), "
+          "E_cl = mechanical energy + kp e^2/2 (barrier: + the two barrier potentials), over 2 s to the end "
+          "and over the last quarter. An exponential certificate V' <= -lambda V with V >= c E_cl bounds "
+          "E_cl by V(0) e^{-lambda t}/c, so the measured rate cannot be below lambda; an energy rate is "
+          "twice the spectrum's |Re|.", "",
+          "| controller | " + " | ".join(f"N = {n}: rate (last quarter)" for n in Ns) + " | proof |",
+          "|---|" + "---|" * (len(Ns) + 1)]
+    proof = {"boundary_pd_shear": f"lambda = {lam:.4g} 1/s",
+             "boundary_pd": "no exponential rate (asymptotic)", "boundary_pd_damped": "passive (no rate)",
+             "boundary_barrier": "bounded; no exponential rate"}
+    names = list(dict.fromkeys(r["controller"] for r in dec["runs"]))
+    for name in names:
+        rows = {r["n_modes"]: r for r in dec["runs"] if r["controller"] == name}
+        L.append(f"| `{name}` | " + " | ".join(
+            f"{rows[n]['rate']:.4g} ({rows[n]['rate_last_quarter']:.4g})" if n in rows else "-" for n in Ns)
+            + f" | {proof.get(name, '-')} |")
+    L += ["", dec.get("note", ""), ""]
     return L
 
 

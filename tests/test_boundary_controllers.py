@@ -163,26 +163,55 @@ def test_paper_tip_effort_grows_fast():
     assert peaks[1] > 3 * peaks[0], peaks
 
 
+_NO_U_FINDING = ("measured (etd4, 20 s): paper_no_u peak uL 17.460603 N (N = 16) -> 17.460552 N (N = 32), "
+                 "17.460545 N at dx = 0.05 and 0.025: the t = 0 value m L theta''(0); after 0.5 s 1.021 -> "
+                 "1.026 N. Without u(x) the cancelled tip shear converges (docs/controllers.md)")
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["paper", "paper_no_u"])
+@pytest.mark.parametrize("name", ["paper", pytest.param("paper_no_u", marks=pytest.mark.xfail(
+    strict=True, reason=_NO_U_FINDING))])
 def test_paper_tip_effort_grows_on_the_paper_scenario(name):
     """Issue #11: over the 20 s paper scenario peak uL grows > 3x from N = 16 to 32 for the paper
-    (docs/convergence.md: 56.1 -> 465 N) and for paper_no_u (not run to completion on the branch)."""
+    (docs/convergence.md: 56.1 -> 465 N) and, the issue expected, for paper_no_u.  Measured: it does not
+    for paper_no_u (xfail, strict: the finding of docs/controllers.md stays checked)."""
     peaks = [summarize(simulate(_scenario(name, n=n, t_final=20.0)))["peaks"]["uL"] for n in (16, 32)]
     assert peaks[1] > 3 * peaks[0], peaks
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("plant,sizes", [("modal", (16, 32)), ("fd", (0.05, 0.025))])
-@pytest.mark.parametrize("name", ["boundary_pd", "boundary_barrier"])
+@pytest.mark.parametrize("name", ["boundary_pd", "boundary_pd_shear", "boundary_barrier"])
 def test_effort_converges_on_the_paper_scenario(name, plant, sizes):
-    """The 20 s version of :func:`test_effort_converges_fast` (the issue's statement)."""
+    """The 20 s version of :func:`test_effort_converges_fast` (the issue's statement), with etd4:
+    docs/controllers/effort.json holds the measured peaks (ratios within 0.1 % for boundary_pd and the
+    barrier controller; see the page for boundary_pd_shear)."""
     peaks = []
     for s in sizes:
         kw = {"n": s} if plant == "modal" else {"dx": s}
         peaks.append(summarize(simulate(_scenario(name, plant=plant, t_final=20.0, **kw)))["peaks"])
     for k in ("u0", "uL"):
         assert abs(peaks[1][k] - peaks[0][k]) <= 0.10 * abs(peaks[0][k]), (k, peaks)
+
+
+def test_shear_feedback_decays_at_least_at_the_certified_rate():
+    """boundary_pd_shear without disturbances (N = 4, 3 s, etd4): the closed-loop energy
+    E + kp e^2/2 decays at a fitted rate (1.5-3 s) of at least the certificate's lambda (V' <= -lambda V,
+    V >= c E_cl), and at twice the largest real part of the loop's Jacobian (E ~ amplitude^2), to 2 %
+    (the fit window still sees the second-slowest modes: at N = 8 over 2-20 s the two agree to 5e-4)."""
+    from flexmodal.closedloop import ClosedLoop
+    from flexmodal.derivation.boundary import pds_certificate
+    from flexmodal.jacobian import LoopJacobian
+    from flexmodal.verification.boundary_decay import measure
+
+    r = measure("boundary_pd_shear", 4, t_final=3.0, window=(1.5, 3.0))
+    assert r["status"] == "ok"
+    lam = float(pds_certificate()["lambda"])
+    sc = _scenario("boundary_pd_shear", n=4)
+    loop = ClosedLoop(build_plant(sc), sc)
+    top = np.linalg.eigvals(LoopJacobian(loop.rhs, loop.initial_state()).matrix).real.max()
+    assert r["rate"] >= lam
+    assert abs(r["rate"] - 2 * abs(top)) <= 0.02 * 2 * abs(top), (r["rate"], top)
 
 
 @pytest.mark.slow
