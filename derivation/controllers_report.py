@@ -327,8 +327,9 @@ def numerics_sections(lam: float) -> list[str]:
               "estimates), modal plant; largest real part (1/s) of the non-zero eigenvalues. The proof's "
               "lambda bounds V' <= -lambda V, V quadratic in the state, so the state decays at least like "
               "exp(-lambda t/2).", "",
-              "| controller | " + " | ".join(f"N = {n}" for n in Ns) + " | proof |",
-              "|---|" + "---|" * (len(Ns) + 1)]
+              "| controller | " + " | ".join(f"N = {n}" for n in Ns)
+              + f" | slowest at N = {Ns[-1]} | proof |",
+              "|---|" + "---|" * (len(Ns) + 2)]
         proof = {"boundary_pd_shear": f"exponential, lambda = {lam:.4g} 1/s: need max Re <= "
                                       f"-{lam / 2:.4g}",
                  "boundary_pd": "exponential estimate fails (asymptotic only)",
@@ -336,8 +337,9 @@ def numerics_sections(lam: float) -> list[str]:
                  "boundary_pd_damped": "passive (no rate)", "paper_no_u": "field undamped",
                  "paper": "see docs/derivation.md (eq36)"}
         for name, row in lin.items():
+            slow = ", ".join(_c(z) for z in row[Ns[-1]].get("slowest", []))
             L.append(f"| `{name}` | " + " | ".join(f"{row[n]['max_real']:.4g}" for n in Ns)
-                     + f" | {proof.get(name, '-')} |")
+                     + f" | {slow or '-'} | {proof.get(name, '-')} |")
         L += ["", "The PD, barrier (linearised) and paper-without-u loops' largest real part goes to 0 as N "
               "grows (the highest modes are undamped in the limit); shear feedback and distributed "
               "damping converge to a negative rate, consistent with (and faster than) the proof's. The "

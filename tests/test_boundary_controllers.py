@@ -199,10 +199,11 @@ def test_shear_feedback_decays_at_least_at_the_certified_rate():
     E + kp e^2/2 decays at a fitted rate (1.5-3 s) of at least the certificate's lambda (V' <= -lambda V,
     V >= c E_cl), and at twice the largest real part of the loop's Jacobian (E ~ amplitude^2), to 2 %
     (the fit window still sees the second-slowest modes: at N = 8 over 2-20 s the two agree to 5e-4)."""
-    from flexmodal.closedloop import ClosedLoop
     from flexmodal.derivation.boundary import pds_certificate
-    from flexmodal.jacobian import LoopJacobian
     from flexmodal.verification.boundary_decay import measure
+
+    from flexmodal.closedloop import ClosedLoop
+    from flexmodal.jacobian import LoopJacobian
 
     r = measure("boundary_pd_shear", 4, t_final=3.0, window=(1.5, 3.0))
     assert r["status"] == "ok"

@@ -127,7 +127,7 @@ def run_comparison(quick: bool = False, progress=None) -> dict:
             "figures": figs}
 
 
-def linearised_spectra(controllers=COMPARED, n_modes=(8, 16, 32), zero_tol: float = 1e-8) -> dict:
+def linearised_spectra(controllers=COMPARED, n_modes=(8, 16, 32, 64), zero_tol: float = 1e-8) -> dict:
     """Largest real part (1/s) of the python-control linearisation of each closed loop, per N.
 
     The PD-type loops are linearised at theta = theta_d, w = 0 without disturbances (their
@@ -152,7 +152,10 @@ def linearised_spectra(controllers=COMPARED, n_modes=(8, 16, 32), zero_tol: floa
             ev = np.linalg.eigvals(np.asarray(control.linearize(sys, xeq, []).A))
             nz = ev[np.abs(ev) >= zero_tol]
             top = nz[np.argmax(nz.real)]
+            upper = nz[nz.imag >= 0]  # one of each conjugate pair
+            slow = upper[np.argsort(-upper.real)[:3]]
             out[name][str(N)] = {"max_real": float(top.real), "imag": float(abs(top.imag)),
+                                 "slowest": [[float(z.real), float(z.imag)] for z in slow],
                                  "n_zero": int(ev.size - nz.size), "n_states": int(ev.size),
                                  "equilibrium_residual": res}
     return out
