@@ -414,9 +414,10 @@ def effort_ratios(eff: dict) -> list[str]:
             "channel of eq. (25) vanishes at e2 = w(L) = 0; u0(0) is the hub barrier 1e-3 rad from B1), "
             "and after the first 0.5 s its peak is 1.021 / 1.026 N (N = 16 / 32) "
             "and 0.943 / 1.048 N (dx = 0.05 / 0.025), RMS 0.494 / 0.497 N. The issue expected > 3x because "
-            "c. still cancels the tip shear; measured, the cancelled shear EI w_xxx(L) converges once u(x) "
-            "is gone: the paper's growth comes from u(x) (it cancels EI w_xxxx at every node and its B3 "
-            "channel, with B3(0) = 0, roughens the field), not from the tip law. The slow test "
+            "c. still cancels the tip shear; measured, once u(x) is gone the cancelled shear EI w_xxx(L) "
+            "and the tip effort converge (the after-0.5 s FD peaks differ by 11 %, the modal ones by 0.5 %), "
+            "so the paper's growth comes with u(x) (which cancels EI w_xxxx at every node, its B3 channel "
+            "having B3(0) = 0), not with the tip law alone. The slow test "
             "`test_paper_tip_effort_grows_on_the_paper_scenario[paper_no_u]` states the issue's "
             "expectation and is marked xfail (strict) with these numbers."]
     return out
@@ -446,7 +447,26 @@ def decay_section(lam: float) -> list[str]:
         L.append(f"| `{name}` | " + " | ".join(
             f"{rows[n]['rate']:.4g} ({rows[n]['rate_last_quarter']:.4g})" if n in rows else "-" for n in Ns)
             + f" | {proof.get(name, '-')} |")
-    L += ["", dec.get("note", ""), ""]
+    lin = _load(LINEARISED) or {}
+    L += ["", "Twice the largest real part of the python-control linearisation (the energy rate of the "
+          "slowest mode), same N:", "",
+          "| controller | " + " | ".join(f"N = {n}" for n in Ns) + " |", "|---|" + "---|" * len(Ns)]
+    for name in names:
+        row = lin.get(name, {})
+        L.append(f"| `{name}` | " + " | ".join(
+            f"{2 * abs(row[str(n)]['max_real']):.4g}" if str(n) in row else "-" for n in Ns) + " |")
+    L += ["", "* `boundary_pd_shear`: the measured rate equals 2 |max Re| to 3-4 digits at every N and "
+          f"stays far above the certified lambda = {lam:.4g} 1/s: exponential, as proven (the certificate "
+          "is conservative by about 3x).",
+          "* `boundary_pd` and `boundary_barrier`: the rate is not constant (2-20 s against the last "
+          "quarter) and it does not depend on N: from the paper's initial state (a hub step, beam at rest) "
+          "the energy sits in the low modes; the slowest resolved pairs (-0.0031 1/s) and the top mode, "
+          "whose real part goes to 0 with N, are barely excited, so 20 s of simulation cannot show the "
+          "missing exponential rate that the spectrum and the failed certificate show. The barrier loop's "
+          "last-quarter rate 0.15 1/s is its slow rigid-body pole: (I_h + rho L^3/3 + m L^2) s^2 + (kd + k "
+          "L^2) s + kp/B1^2 = 0 gives s = -0.0758, energy rate 0.152.",
+          "* `boundary_pd_damped`: the last-quarter rate approaches 2 x 0.5 = 1.0 1/s (every mode decays "
+          "at about c/(2 rho)).", ""]
     return L
 
 
