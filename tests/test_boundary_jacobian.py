@@ -177,3 +177,19 @@ def test_integrate_etd4_needs_the_linear_part():
     assert out.status == "ok" and abs(out.Y[-1, 0] - np.exp(-1.0)) < 1e-14
     j = jacobian(lambda t, y: np.array([y[0] ** 2]), 0.0, np.array([3.0]))
     assert abs(j[0, 0] - 6.0) < 1e-8  # central difference of y^2 is exact up to rounding
+
+
+def test_cli_takes_a_step_for_etd4_only_where_it_is_fixed():
+    import argparse
+
+    from flexmodal.cli.simulate import add_arguments, build_scenario
+
+    p = argparse.ArgumentParser()
+    add_arguments(p)
+    args = ["--controller", "boundary_pd", "--method", "etd4", "--dt", "1e-3"]
+    s = build_scenario(p.parse_args(args)).solver
+    assert (s.method, s.dt) == ("etd4", 1e-3)
+    s = build_scenario(p.parse_args(["--dt", "1e-4"])).solver
+    assert (s.method, s.dt) == ("rk4", 1e-4)  # --dt alone still means the paper's RK4
+    with pytest.raises(ValueError, match="--dt is the fixed step"):
+        build_scenario(p.parse_args(["--method", "DOP853", "--dt", "1e-3"]))

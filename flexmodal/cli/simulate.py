@@ -51,7 +51,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help=f"time integrator (default {d.solver.method}, or rk4 when --dt is given, or the "
                              "--controller's preferred method, e.g. etd4 for the boundary controllers)")
     parser.add_argument("--dt", type=float, default=None,
-                        help="fixed RK4 step in s (FD paper setting: 1e-4); implies --method rk4")
+                        help="fixed step in s of --method rk4 (FD paper setting: 1e-4; implied when no "
+                             "--method is given) or etd4 (default dt-out/20)")
     parser.add_argument("--dt-out", type=float, default=None, metavar="DT",
                         help=f"output sampling interval in s (default {d.solver.dt_out:g})")
     parser.add_argument("--n-x-out", type=int, default=None, metavar="N",
@@ -113,15 +114,15 @@ def build_scenario(args: argparse.Namespace):
         if getattr(args, opt) is not None:
             changes[key] = getattr(args, opt)
     method = getattr(args, "method", None)
-    if args.dt is not None and method not in (None, "rk4"):
-        raise ValueError(f"--dt is the fixed step of --method rk4; it does not apply to the adaptive "
+    if args.dt is not None and method not in (None, "rk4", "etd4"):
+        raise ValueError(f"--dt is the fixed step of --method rk4 or etd4; it does not apply to the adaptive "
                          f"method {method} (use --dt-out for the output sampling)")
     solver = {}
     if args.dt is not None:
-        solver.update(method="rk4", dt=args.dt)
+        solver.update(method=method or "rk4", dt=args.dt)
     elif method is not None:
         solver["method"] = method
-        if method != "rk4":
+        if method not in ("rk4", "etd4"):
             solver["dt"] = None
     if getattr(args, "dt_out", None) is not None:
         solver["dt_out"] = args.dt_out
