@@ -234,7 +234,7 @@ def test_linearised_spectra_agree_with_the_second_construction():
     lin = json.loads(LINEARISED.read_text())
     spec = json.loads(SPECTRUM.read_text())
     for name in BOUNDARY[:4]:
-        for N in ("8", "16", "32"):
+        for N in ("8", "16", "32", "64"):
             a, b = lin[name][N]["max_real"], spec["modal"][name][N]["max_real"]
             # barrier: nonlinear terms, so the two finite-difference steps differ at O((h/B2)^2): 1e-4
             rel = 1e-4 if name == "boundary_barrier" else 1e-6
