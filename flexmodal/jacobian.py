@@ -58,7 +58,7 @@ class LoopJacobian:
     fun : callable
         The closed loop's ``rhs(t, Y)`` (:meth:`flexmodal.closedloop.ClosedLoop.rhs`).
     Y0 : ndarray
-        Initial state (where :attr:`matrix` is evaluated).
+        Initial state (where ``matrix`` is evaluated).
     t0 : float
         Initial time, s.
     affine_tol : float
@@ -72,7 +72,7 @@ class LoopJacobian:
     matrix : ndarray, shape (n, n)
         The Jacobian at ``Y0`` (the linear part the exponential integrator treats exactly), 1/s.
     affine : bool
-        Whether the right-hand side is affine in Y (then :attr:`matrix` is its Jacobian everywhere).
+        Whether the right-hand side is affine in Y (then ``matrix`` is its Jacobian everywhere).
     """
 
     def __init__(self, fun: Callable[[float, np.ndarray], np.ndarray], Y0: np.ndarray, t0: float = 0.0,
@@ -92,7 +92,7 @@ class LoopJacobian:
             self.affine = False
 
     def __call__(self, t: float, Y: np.ndarray) -> np.ndarray:
-        """The Jacobian at (t, Y): :attr:`matrix` if the loop is affine, else central differences."""
+        """The Jacobian at (t, Y): ``matrix`` if the loop is affine, else central differences."""
         return self.matrix if self.affine else jacobian(self.fun, t, Y)
 
     def for_solver(self):
