@@ -128,7 +128,8 @@ def integrate(
     """Integrate ``y' = fun(t, y)`` from 0 to ``t_final``, sampling at ``t_eval``.
 
     ``jac`` (adaptive implicit methods) is passed to the ``OdeSolver``; for ``method="etd4"``
-    (:class:`flexmodal.exponential.ETDRK4`, fixed step ``dt``) it is the matrix of the linear part.
+    (:class:`flexmodal.exponential.ETDRK4`, fixed step ``dt``, default 0.5 ms) it is the matrix of the
+    linear part (default: the Jacobian of ``fun`` at ``y0``).
     ``monitor(y)`` returns a vector that must stay positive; the first component to reach
     zero stops the run at the located crossing time.  ``nonfinite`` exceptions raised by
     ``fun`` stop the run and are reported, keeping the samples so far.
@@ -138,7 +139,11 @@ def integrate(
     elif method == "etd4":  # exponential RK4: jac is the linear part (a matrix) it integrates exactly
         from .exponential import ETDRK4
 
-        solver = ETDRK4(fun, 0.0, y0, t_final, dt, jac)
+        if jac is None:  # e.g. the sampled loop's plant between samples: its Jacobian at y0
+            from .jacobian import jacobian
+
+            jac = jacobian(fun, 0.0, np.asarray(y0, dtype=float))
+        solver = ETDRK4(fun, 0.0, y0, t_final, min(dt or 5e-4, t_final), jac)
     else:
         cls = getattr(scipy.integrate, method)
         kw = {} if jac is None else {"jac": jac}

@@ -193,3 +193,16 @@ def test_cli_takes_a_step_for_etd4_only_where_it_is_fixed():
     assert (s.method, s.dt) == ("rk4", 1e-4)  # --dt alone still means the paper's RK4
     with pytest.raises(ValueError, match="--dt is the fixed step"):
         build_scenario(p.parse_args(["--method", "DOP853", "--dt", "1e-3"]))
+
+
+def test_etd4_without_a_given_linear_part_uses_the_jacobian_at_the_start():
+    """integrate(method="etd4") alone (as the sampled loop calls it between samples): the linear part
+    defaults to the Jacobian at y0, so an unforced linear system is still exp(tA) y0 (rounding only)."""
+    A = np.array([[0.0, 1.0], [-4e6, -0.2]])
+    y0 = np.array([1e-3, 0.0])
+    out = integrate(lambda t, y: A @ y, 0.01, y0, np.array([0.0, 0.01]), method="etd4")
+    import scipy.linalg
+
+    ref = scipy.linalg.expm(0.01 * A) @ y0
+    # central-difference Jacobian of a linear map: exact to ~1e-10 relative; 20 steps of exp(hA)
+    assert np.abs(out.Y[-1] - ref).max() <= 1e-8 * np.abs(ref).max()
