@@ -24,8 +24,8 @@ ROOT = Path(__file__).resolve().parents[1]
 #: The issue's spec with a shorter horizon (0.5 s), for the tests that only need some runs.
 SHORT_SPEC = ISSUE_SPEC.replace('"simulation.t_final" = 2.0', '"simulation.t_final" = 0.5')
 
-INFO = ["status", "message", "run_wall_time_s", "finished_at", "host", "version.flexmodal",
-        "version.numpy", "version.scipy"]
+INFO = ["status", "message", "backend", "run_wall_time_s", "run_cpu_time_s", "finished_at", "host",
+        "version.flexmodal", "version.numpy", "version.scipy"]
 
 
 def _json_run(capsys, argv):

@@ -9,6 +9,8 @@ to the number of runs left undone.
 
 from __future__ import annotations
 
+import functools
+import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,7 +22,7 @@ from flexmodal.progress import Progress
 
 from .executors import Executor, InProcess, WorkerLostError
 from .metrics import REFERENCE_SIGNALS
-from .run import Task, run_task
+from .run import Task, run_task, warm_up
 from .spec import SweepSpec, run_key
 from .store import SweepStore, columns_for
 
@@ -91,6 +93,18 @@ def _reference(spec: SweepSpec, store: SweepStore) -> dict[str, np.ndarray] | No
     return {k: result.signals[k] for k in REFERENCE_SIGNALS}
 
 
+def _fast_notice(backend: str) -> None:
+    """One line on stderr if the fast backend is asked for but cannot run here (runs fall back)."""
+    if backend != "fast":
+        return
+    from flexmodal.fast.api import fast_path_available
+
+    reason = fast_path_available()
+    if reason is not None:
+        print(f"flexmodal sweep: backend 'fast' not available ({reason}); the runs use numpy "
+              "(the table's backend column says which ran)", file=sys.stderr)
+
+
 def run_sweep(spec: SweepSpec, out: str | Path, executor: Executor | None = None, *,
               keep_results: bool = False, quiet: bool = True) -> SweepOutcome:
     """Run the runs of ``spec`` that are not done yet.
@@ -122,14 +136,18 @@ def run_sweep(spec: SweepSpec, out: str | Path, executor: Executor | None = None
         columns = columns_for(spec.axes, spec.metrics)
         info = {"origin": spec.origin, "scenario": spec.scenario, "fixed": spec.fixed,
                 "axes": list(spec.axes), "metrics": list(spec.metrics), "reference": spec.reference,
-                "n_runs": len(runs)}
+                "backend": spec.backend, "n_runs": len(runs)}
 
         def table() -> None:
             store.write_table([rows[r.key] for r in runs if r.key in rows], columns, info)
 
         reference = _reference(spec, store) if pending else None
         tasks = [Task(r.key, r.values, r.scenario, spec.metrics,
-                      str(store.results_path(r.key)) if keep_results else None, reference) for r in pending]
+                      str(store.results_path(r.key)) if keep_results else None, reference, spec.backend)
+                 for r in pending]
+        if tasks:
+            _fast_notice(spec.backend)
+            executor.prepare(functools.partial(warm_up, spec.backend))
         last_table = time.monotonic()
         interrupted = False
         with Progress(len(tasks), "sweep", quiet=quiet) as progress:

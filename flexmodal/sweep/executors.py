@@ -1,24 +1,34 @@
 """Where the runs of a sweep execute: in this process, a local process pool, or Dask.
 
-Every executor implements :class:`Executor`: :meth:`Executor.map_unordered` yields the results
-of ``fn(task)`` as they finish (in any order), and :meth:`Executor.close` releases the workers;
-after an interruption (``KeyboardInterrupt``) it drops the runs still in flight.
+Every executor implements :class:`Executor`: :meth:`Executor.prepare` runs a warm-up where the
+runs will execute, :meth:`Executor.map_unordered` yields the results of ``fn(task)`` as they
+finish (in any order), and :meth:`Executor.close` releases the workers; after an interruption
+(``KeyboardInterrupt``) it drops the runs still in flight.  Every local worker runs with one
+BLAS thread (:mod:`flexmodal.sweep.blas`: with as many workers as cores, more threads only
+compete for the cores).
 
-* :class:`InProcess` (``--workers 1``): one run after another in this process, for debugging.
-* :class:`ProcessPool` (``--workers N``, the default): :class:`concurrent.futures.ProcessPoolExecutor`.
-  Workers ignore SIGINT, so Ctrl-C reaches only the driver, which cancels the queued runs and
-  terminates the workers (the runs in flight are lost and redone by the next invocation).  A
-  worker that dies (killed, out of memory) breaks the pool: the sweep stops with
-  :class:`WorkerLostError`, keeping every row written, and the next invocation redoes the rest.
+* :class:`InProcess` (``--workers 1``): one run after another in this process, for debugging
+  (one BLAS thread while the runs execute; the previous count is restored).
+* :class:`ProcessPool` (``--workers N``, the default): :class:`concurrent.futures.ProcessPoolExecutor`,
+  started at the first :meth:`~ProcessPool.map_unordered` (forked from this process where the
+  platform allows it, after the warm-up, so the workers inherit the loaded modules and compiled
+  code).  Each worker sets its BLAS libraries to one thread.  Workers ignore SIGINT, so Ctrl-C
+  reaches only the driver, which cancels the queued runs and terminates the workers (the runs in
+  flight are lost and redone by the next invocation).  A worker that dies (killed, out of
+  memory) breaks the pool: the sweep stops with :class:`WorkerLostError`, keeping every row
+  written, and the next invocation redoes the rest.
 * :class:`Dask` (``--dask local`` or ``--dask ADDRESS``): a ``distributed`` LocalCluster of
-  ``workers`` single-threaded worker processes, or an existing scheduler; Dask itself reschedules
-  the runs of a worker that dies.  Needs the optional
-  extra ``flexmodal[dask]``; the workers of a remote cluster need flexmodal installed and, for
-  ``--keep-results``, the output folder on a shared file system.
+  ``workers`` single-threaded worker processes (one BLAS thread each: the nanny's
+  ``distributed.nanny.pre-spawn-environ``), or an existing scheduler.  The warm-up runs on every
+  worker (``Client.run``); the results come back with their completion events
+  (``as_completed(..., with_results=True)``); Dask itself reschedules the runs of a worker that
+  dies.  Needs the optional extra ``flexmodal[dask]``; the workers of a remote cluster need
+  flexmodal installed and, for ``--keep-results``, the output folder on a shared file system.
 """
 
 from __future__ import annotations
 
+import multiprocessing
 import signal
 from collections.abc import Callable, Iterable, Iterator
 from typing import Any, Protocol, runtime_checkable
@@ -40,6 +50,10 @@ class Executor(Protocol):
 
     name: str
 
+    def prepare(self, fn: Callable[[], Any]) -> None:
+        """Run ``fn()`` once where the runs will execute (a warm-up: imports, compiled code)."""
+        ...
+
     def map_unordered(self, fn: Callable[[Any], Any], tasks: Iterable[Any]) -> Iterator[Any]:
         """Yield ``fn(task)`` for every task, in completion order."""
         ...
@@ -54,8 +68,15 @@ class InProcess:
 
     name = "in-process"
 
+    def prepare(self, fn: Callable[[], Any]) -> None:
+        """Nothing to prepare: the first run loads what it needs (``fn`` is not called)."""
+        return None
+
     def map_unordered(self, fn: Callable[[Any], Any], tasks: Iterable[Any]) -> Iterator[Any]:
         """Yield ``fn(task)`` for every task, in the order of ``tasks`` (one at a time, here).
+
+        The runs execute with one BLAS thread (:func:`flexmodal.sweep.blas.blas_threads`); the
+        previous count is restored when the iteration ends.
 
         Parameters
         ----------
@@ -69,27 +90,69 @@ class InProcess:
         object
             ``fn(task)``; an exception of ``fn`` propagates.
         """
-        for task in tasks:
-            yield fn(task)
+        from .blas import blas_threads
+
+        with blas_threads(1):
+            for task in tasks:
+                yield fn(task)
 
     def close(self, interrupted: bool = False) -> None:
         """Nothing to release (no workers); ``interrupted`` is accepted for the :class:`Executor` protocol."""
         return None
 
 
-def _ignore_sigint() -> None:
+def _init_worker(prepare: Callable[[], Any] | None) -> None:
+    """A pool worker's initializer: Ctrl-C is the driver's, one BLAS thread, then the warm-up."""
+    from .blas import limit_blas_threads
+
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    limit_blas_threads(1)
+    if prepare is not None:
+        prepare()
 
 
 class ProcessPool:
-    """A local pool of ``workers`` processes (:mod:`concurrent.futures`)."""
+    """A local pool of ``workers`` processes (:mod:`concurrent.futures`).
 
-    def __init__(self, workers: int) -> None:
-        from concurrent.futures import ProcessPoolExecutor
+    Parameters
+    ----------
+    workers : int
+        Worker processes.
+    start_method : str, optional
+        ``"fork"`` (the default where the platform has it), ``"forkserver"`` or ``"spawn"``.
+    """
 
+    def __init__(self, workers: int, start_method: str | None = None) -> None:
+        methods = multiprocessing.get_all_start_methods()
+        self.start_method = start_method or ("fork" if "fork" in methods else methods[0])
+        if self.start_method not in methods:
+            raise ValueError(f"start_method must be one of {', '.join(methods)}, got {start_method!r}")
         self.workers = workers
         self.name = f"process pool ({workers} workers)"
-        self._pool = ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
+        self._prepare: Callable[[], Any] | None = None
+        self._pool = None
+
+    def prepare(self, fn: Callable[[], Any]) -> None:
+        """Warm up with ``fn``: here before forking (the workers inherit it), else in each worker.
+
+        Parameters
+        ----------
+        fn : callable
+            A picklable function of no argument.
+        """
+        self._prepare = fn
+        if self.start_method == "fork" and self._pool is None:
+            fn()
+
+    def _executor(self):
+        from concurrent.futures import ProcessPoolExecutor
+
+        if self._pool is None:
+            warm = None if self.start_method == "fork" else self._prepare  # forked: inherited
+            self._pool = ProcessPoolExecutor(max_workers=self.workers,
+                                             mp_context=multiprocessing.get_context(self.start_method),
+                                             initializer=_init_worker, initargs=(warm,))
+        return self._pool
 
     def map_unordered(self, fn: Callable[[Any], Any], tasks: Iterable[Any]) -> Iterator[Any]:
         """Submit every task to the pool and yield ``fn(task)`` in completion order.
@@ -114,7 +177,8 @@ class ProcessPool:
         from concurrent.futures import as_completed
         from concurrent.futures.process import BrokenProcessPool
 
-        futures = [self._pool.submit(fn, t) for t in tasks]
+        pool = self._executor()
+        futures = [pool.submit(fn, t) for t in tasks]
         for f in as_completed(futures):
             try:
                 yield f.result()
@@ -130,6 +194,8 @@ class ProcessPool:
             True after Ctrl-C: queued runs are cancelled and the runs in flight dropped (the next
             invocation of the sweep redoes them).
         """
+        if self._pool is None:
+            return
         if not interrupted:
             self._pool.shutdown(wait=True)
             return
@@ -177,6 +243,17 @@ class Dask:
             self.name = f"dask scheduler {address}"
         self._futures: list[Any] = []
 
+    def prepare(self, fn: Callable[[], Any]) -> None:
+        """Run ``fn()`` on every worker of the cluster now (``Client.run``).
+
+        Parameters
+        ----------
+        fn : callable
+            A picklable function of no argument; its errors are the function's own business
+            (:func:`flexmodal.sweep.run.warm_up` ignores them).
+        """
+        self._client.run(fn)
+
     def map_unordered(self, fn: Callable[[Any], Any], tasks: Iterable[Any]) -> Iterator[Any]:
         """Map ``fn`` over the tasks on the Dask cluster and yield the results in completion order.
 
@@ -198,8 +275,10 @@ class Dask:
         if not tasks:
             return
         self._futures = self._client.map(fn, tasks, pure=False)
-        for f in as_completed(self._futures):
-            yield f.result()
+        # with_results: each result arrives with its completion event (no gather round trip
+        # per run); a task's exception is raised here
+        for _future, result in as_completed(self._futures, with_results=True):
+            yield result
 
     def close(self, interrupted: bool = False) -> None:
         """Close the client (and the LocalCluster this executor started).

@@ -18,7 +18,11 @@ how:
 
 from __future__ import annotations
 
+import contextlib
+import dataclasses
 import datetime
+import functools
+import io
 import os
 import socket
 import time
@@ -29,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["Task", "run_task", "versions", "row_is_complete", "STATUSES"]
+__all__ = ["Task", "run_task", "versions", "row_is_complete", "warm_up", "STATUSES"]
 
 #: The values of a row's ``status`` column, in the order of the module docstring.
 STATUSES = ("ok", "barrier", "non-finite", "error")
@@ -54,6 +58,8 @@ class Task:
         Where to save the full results (``.npz``), if kept.
     reference : dict or None
         Signals of the reference run, for ``reference.*`` metrics.
+    backend : str
+        ``"numpy"`` or ``"fast"`` (:func:`flexmodal.simulate.simulate`).
     """
 
     key: str
@@ -62,10 +68,12 @@ class Task:
     metrics: tuple[str, ...]
     results_path: str | None = None
     reference: dict[str, np.ndarray] | None = field(default=None, repr=False)
+    backend: str = "numpy"
 
 
+@functools.cache
 def versions() -> dict[str, str]:
-    """Versions of flexmodal, numpy and scipy, as row columns."""
+    """Versions of flexmodal, numpy and scipy, as row columns (looked up once per process)."""
     import scipy
 
     from flexmodal import __version__
@@ -86,11 +94,18 @@ def run_task(task: Task) -> dict[str, Any]:
 
     from .apply import build_scenario
 
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     metrics: dict[str, float | None] = dict.fromkeys(task.metrics)
+    backend = task.backend
     try:
         sc = build_scenario(task.scenario, f"run {task.key}")
-        result = simulate(sc)
+        if task.backend == "numpy":
+            result = simulate(sc)
+        else:
+            # the fast path's fallback notice would print once per run; the backend column says it
+            with contextlib.redirect_stderr(io.StringIO()):
+                result = simulate(sc, backend=task.backend)
+        backend = result.meta.get("backend", task.backend)
         if result.status == "interrupted":
             # Ctrl-C inside the integrator: flexmodal.integrate keeps the samples and returns (for
             # ``flexmodal simulate``); in a sweep the run is not done, and the sweep must stop
@@ -111,9 +126,41 @@ def run_task(task: Task) -> dict[str, Any]:
     if status == "ok":
         message = ""
     return {"run": task.key, **task.values, **metrics, "status": status, "message": message,
-            "run_wall_time_s": time.perf_counter() - start,
+            "backend": backend, "run_wall_time_s": time.perf_counter() - start,
+            "run_cpu_time_s": time.process_time() - cpu_start,
             "finished_at": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
-            "host": f"{socket.gethostname()}:{os.getpid()}", **versions()}
+            "host": _host(), **versions()}
+
+
+def _host() -> str:
+    return f"{_hostname()}:{os.getpid()}"  # the pid is read per call: a forked worker has its own
+
+
+@functools.cache
+def _hostname() -> str:
+    return socket.gethostname()
+
+
+def warm_up(backend: str = "numpy") -> None:
+    """Load what a run needs (modules, the fast path's compiled code) with one short run.
+
+    Executors call it once where the runs execute (a Dask worker; the parent of a forked pool,
+    whose workers inherit it), so that the first runs do not pay the imports and, for
+    ``backend="fast"``, numba's load of the compiled kernels from its cache (about a second).
+    Errors are ignored: the runs themselves report them as rows.
+    """
+    from flexmodal.scenario import BUILTIN_SCENARIOS
+    from flexmodal.simulate import simulate
+    from flexmodal.summary import summarize
+
+    from . import metrics  # noqa: F401 - imported for its cost, like the modules above
+
+    try:
+        sc = dataclasses.replace(BUILTIN_SCENARIOS["paper"](), t_final=0.05)
+        with contextlib.redirect_stderr(io.StringIO()):
+            summarize(simulate(sc, backend=backend))
+    except Exception:  # noqa: BLE001 - a warm-up only saves time; the runs report errors
+        pass
 
 
 def _save_atomic(result, path: Path) -> None:

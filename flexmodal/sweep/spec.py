@@ -5,6 +5,7 @@ A spec is a TOML file with one table ``[sweep]``::
     [sweep]
     scenario = "paper"                 # a built-in scenario or a scenario file (relative to the spec)
     metrics = ["peaks.uL", "margins.B2", "wall_time_s"]
+    backend = "numpy"                  # or "fast": the compiled path (flexmodal.simulate backend)
     [sweep.set]                        # fixed overrides, applied to every run
     "simulation.t_final" = 2.0
     [sweep.grid]                       # full factorial grid (last axis fastest)
@@ -28,8 +29,9 @@ in the order they are written, ``n`` values each, from one generator seeded by `
 same spec gives the same samples.
 
 A run's key is the first 16 hex digits of the SHA-256 of its fully resolved scenario dict (and,
-when ``reference.*`` metrics are kept, the reference's), as canonical JSON: two runs with the same
-parameters have the same key, whatever spec or axis order produced them.
+when ``reference.*`` metrics are kept, the reference's; and the backend when it is not
+``"numpy"``), as canonical JSON: two runs with the same parameters have the same key, whatever
+spec or axis order produced them.
 """
 
 from __future__ import annotations
@@ -48,11 +50,14 @@ import numpy as np
 from .apply import apply_values, base_dict, build_scenario, check_path, check_value, get_value
 from .metrics import check_metrics
 
-__all__ = ["SweepSpec", "Run", "load_spec", "parse_spec", "spec_from_dict", "run_key", "DISTRIBUTIONS"]
+__all__ = ["SweepSpec", "Run", "load_spec", "parse_spec", "spec_from_dict", "run_key", "check_backend",
+           "DISTRIBUTIONS", "BACKENDS"]
 
 #: Names of the random distributions a ``[random]`` axis may use (see the module docstring).
 DISTRIBUTIONS = ("uniform", "loguniform", "normal", "integers", "choice")
-_SWEEP_KEYS = ("scenario", "metrics", "set", "grid", "random", "cases", "reference")
+_SWEEP_KEYS = ("scenario", "metrics", "backend", "set", "grid", "random", "cases", "reference")
+#: The simulation backends a sweep may use (``backend`` of :func:`flexmodal.simulate.simulate`).
+BACKENDS = ("numpy", "fast")
 
 
 @dataclass(frozen=True)
@@ -86,6 +91,9 @@ class SweepSpec:
         Path -> value of the reference run (on top of the base and ``fixed``).
     base : dict
         The base scenario dict with ``fixed`` applied.
+    backend : str
+        ``"numpy"`` or ``"fast"`` (:data:`BACKENDS`): how every run is simulated.  The reference
+        run always runs on numpy (LSODA), the reference of the convergence studies.
     """
 
     origin: str
@@ -99,6 +107,7 @@ class SweepSpec:
     cases: tuple[dict[str, Any], ...]
     reference: dict[str, Any] | None
     base: dict[str, Any] = field(repr=False)
+    backend: str = "numpy"
 
     @property
     def axes(self) -> tuple[str, ...]:
@@ -146,7 +155,7 @@ class SweepSpec:
                                                      self.samples()):
             values = {**case, **dict(zip(grid_paths, point, strict=True)), **sample}
             d = apply_values(self.base, values, self.origin)
-            key = run_key(d, ref)
+            key = run_key(d, ref, self.backend)
             if key in seen:
                 raise ValueError(f"{self.origin}: runs {seen[key] + 1} and {len(out) + 1} have the same "
                                  f"parameters ({_fmt(values)})")
@@ -156,10 +165,17 @@ class SweepSpec:
         return out
 
 
-def run_key(scenario: Mapping[str, Any], reference: Mapping[str, Any] | None = None) -> str:
-    """16 hex digits of the SHA-256 of the canonical JSON of the resolved parameters."""
-    blob = json.dumps({"scenario": scenario, "reference": reference}, sort_keys=True,
-                      separators=(",", ":"), allow_nan=False)
+def run_key(scenario: Mapping[str, Any], reference: Mapping[str, Any] | None = None,
+            backend: str = "numpy") -> str:
+    """16 hex digits of the SHA-256 of the canonical JSON of the resolved parameters.
+
+    The backend enters the key only when it is not ``"numpy"``, so the keys of numpy runs are
+    those of the sweeps written before backends existed (their folders still resume).
+    """
+    params: dict[str, Any] = {"scenario": scenario, "reference": reference}
+    if backend != "numpy":
+        params["backend"] = backend
+    blob = json.dumps(params, sort_keys=True, separators=(",", ":"), allow_nan=False)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
@@ -205,6 +221,7 @@ def spec_from_dict(data: Mapping[str, Any], origin: str = "<spec>",
     if "metrics" not in sw:
         raise ValueError(f"{origin}: missing 'sweep.metrics' (the summary metrics to keep)")
     metrics = check_metrics(sw["metrics"], origin)
+    backend = check_backend(sw.get("backend", "numpy"), f"{origin}: 'sweep.backend'")
 
     fixed = _table(sw, "set", origin)
     for p, v in fixed.items():
@@ -268,10 +285,17 @@ def spec_from_dict(data: Mapping[str, Any], origin: str = "<spec>",
                 raise ValueError(f"{origin}: {p!r} is given in both '{owner[p]}' and '{fam}'")
             owner[p] = fam
     spec = SweepSpec(origin, scenario, metrics, fixed, tuple(grid), random_n, random_seed, tuple(random),
-                     tuple(cases), reference, base)
+                     tuple(cases), reference, base, backend)
     if spec.needs_reference:
         build_scenario(spec.reference_dict(), f"{origin}: 'sweep.reference'")
     return spec
+
+
+def check_backend(backend: Any, where: str = "backend") -> str:
+    """``backend`` checked against :data:`BACKENDS` (one-line ``ValueError`` naming ``where``)."""
+    if backend not in BACKENDS:
+        raise ValueError(f"{where} must be one of {', '.join(map(repr, BACKENDS))}, got {backend!r}")
+    return backend
 
 
 def _table(sw: Mapping[str, Any], name: str, origin: str) -> dict[str, Any]:

@@ -39,7 +39,9 @@ __all__ = ["SweepStore", "columns_for", "axis_unit", "INFO_COLUMNS"]
 INFO_COLUMNS: dict[str, tuple[str, str]] = {
     "status": ("", "ok, barrier, non-finite or error"),
     "message": ("", "why the run stopped or failed (empty when ok)"),
+    "backend": ("", "the simulation backend that ran it (numpy, or fast: the compiled path)"),
     "run_wall_time_s": ("s", "wall time of the whole run in its worker (build, simulate, metrics)"),
+    "run_cpu_time_s": ("s", "CPU time of the worker process during the run (all its threads)"),
     "finished_at": ("", "UTC time the run finished (ISO 8601)"),
     "host": ("", "host:pid of the worker that ran it"),
     "version.flexmodal": ("", "flexmodal version of the worker"),
