@@ -1,26 +1,41 @@
-"""Sweep throughput: 32 runs of the 20 s paper scenario at N = 8 on each executor.
+"""Sweep throughput: the 20 s paper scenario at N = 8, many runs, on each executor and backend.
 
-Run ``python -m flexmodal.benchmarks.sweep_throughput [--repeats R] [--out FILE]`` (not a test: timings
-depend on the machine and its load).  The 32 runs are the paper scenario with EI drawn in
-[1.95, 2.05] N m^2 (seeded, so that the 32 runs are distinct and cost about the same as the paper
-run).  Each executor runs the whole sweep into a fresh folder, ``repeats`` times; the record keeps
-the best time of
+Run ``python -m flexmodal.benchmarks.sweep_throughput [--repeats R] [--rate-runs M] [--out FILE]``
+(not a test: timings depend on the machine and its load).  The runs are the paper scenario with
+EI drawn in [1.95, 2.05] N m^2 (seeded, so that the runs are distinct and cost about the same as
+the paper run).  Two parts:
 
-* ``runs_s``: :func:`flexmodal.sweep.run_sweep` alone (the executor already started);
-* ``total_s``: starting the executor (process pool, or the Dask LocalCluster and its workers) plus
-  the sweep, i.e. what a user waits for.
+``scaling`` (issue 13)
+    32 runs on the numpy backend with ``--workers 1`` (in this process), ``--workers 2`` (a
+    process pool) and ``--dask local`` (a LocalCluster of 2 worker processes).  Targets:
+    ``--workers 2`` at least 1.7x faster than ``--workers 1``; Dask within 20 % of the pool.
+``rate`` (issue 14)
+    ``M`` runs (default 128) on the fast backend (the compiled path) with 1 and 2 workers (and
+    Dask); runs per second.  The numpy backend's runs per second come from the scaling part.
+    Target: at least 50 runs/s on 2 workers.
 
-with the load average before and after, because the machine may be shared, and
-``sum_run_wall_s``, the sum over the runs of their wall time inside the workers (on an idle machine
-about ``workers x runs_s``; far less means the workers waited for a CPU).  The targets (issue 13):
-``--workers 2`` at least 1.7x faster than ``--workers 1``; ``--dask local`` within 20 % of the
-process pool.
+Each case runs the whole sweep into a fresh folder, ``repeats`` times, and keeps the best of
+
+* ``start_s``: starting the executor (the pool is forked at its first run; a LocalCluster starts
+  its scheduler and worker processes here);
+* ``warm_s``: the executor's warm-up (:func:`flexmodal.sweep.run.warm_up` where the runs will
+  execute: in this process before the pool forks, on every Dask worker);
+* ``runs_s``: :func:`flexmodal.sweep.run_sweep` on the started, warm executor (steady throughput);
+* ``total_s``: the three together, i.e. what a user waits for (``runs_per_s`` is on ``runs_s``,
+  ``runs_per_s_total`` on ``total_s``);
+
+with, per repeat, the CPU time of this process and of its reaped children (pool and Dask workers
+are reaped when the executor closes), ``sum_run_wall_s`` and ``sum_run_cpu_s`` (the runs' wall and
+CPU time inside the workers: far more wall than CPU means the workers waited for a core), and the
+load average before and after each case, because the machine may be shared.
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import json
+import os
 import shutil
 import sys
 import tempfile
@@ -29,6 +44,7 @@ from pathlib import Path
 
 from flexmodal.sweep import parse_spec, run_sweep
 from flexmodal.sweep.executors import Dask, InProcess, ProcessPool
+from flexmodal.sweep.run import warm_up
 
 from .machine import REPO_ROOT, load_average, machine_info
 
@@ -36,13 +52,14 @@ SPEC = """\
 [sweep]
 scenario = "paper"
 metrics = ["peaks.uL", "margins.B2", "wall_time_s"]
+backend = "{backend}"
 [sweep.set]
 "simulation.t_final" = 20.0
 "simulation.n_modes" = 8
 [sweep.random]
-n = 32
+n = {n}
 seed = 2026
-"beam.EI" = {uniform = [1.95, 2.05]}
+"beam.EI" = {{uniform = [1.95, 2.05]}}
 """
 
 EXECUTORS = {
@@ -54,49 +71,90 @@ EXECUTORS = {
 DEFAULT_OUT = REPO_ROOT / "benchmarks" / "results" / "sweep_throughput.json"
 
 
-def measure(name: str, repeats: int) -> dict:
-    """Best ``runs_s`` and ``total_s`` of ``repeats`` sweeps on one executor."""
-    spec = parse_spec(SPEC, "throughput")
-    runs, totals, busy = [], [], []
+def _cpu() -> tuple[float, float]:
+    """CPU time (user + system) of this process and of its reaped children, s."""
+    t = os.times()
+    return t.user + t.system, t.children_user + t.children_system
+
+
+def measure(name: str, backend: str, n: int, repeats: int) -> dict:
+    """Best ``start_s``, ``warm_s``, ``runs_s`` and ``total_s`` of ``repeats`` sweeps of ``n`` runs."""
+    spec = parse_spec(SPEC.format(backend=backend, n=n), "throughput")
+    rec: dict = {"executor": name, "backend": backend, "n_runs": n, "load_average_before": load_average()}
+    keys = ("start_s", "warm_s", "runs_s", "total_s", "cpu_self_s", "cpu_children_s", "sum_run_wall_s",
+            "sum_run_cpu_s")
+    every: dict[str, list[float]] = {k: [] for k in keys}
     for _ in range(repeats):
         folder = Path(tempfile.mkdtemp(prefix="flexmodal-sweep-bench-"))
         try:
+            c0 = _cpu()
             t0 = time.perf_counter()
             ex = EXECUTORS[name]()
             t1 = time.perf_counter()
-            outcome = run_sweep(spec, folder, ex)
+            ex.prepare(functools.partial(warm_up, backend))
             t2 = time.perf_counter()
+            outcome = run_sweep(spec, folder, ex)  # closes the executor (workers reaped)
+            t3 = time.perf_counter()
+            c1 = _cpu()
         finally:
             shutil.rmtree(folder, ignore_errors=True)
-        assert outcome.done == 32 and outcome.failed == 0, outcome
-        runs.append(t2 - t1)
-        totals.append(t2 - t0)
-        busy.append(sum(r["run_wall_time_s"] for r in outcome.rows))
-    return {"executor": name, "runs_s": min(runs), "total_s": min(totals), "all_runs_s": runs,
-            "all_total_s": totals, "sum_run_wall_s": busy}
+        assert outcome.done == n and outcome.failed == 0, outcome
+        assert all(r["backend"] == backend for r in outcome.rows), "the fast path fell back to numpy"
+        for k, v in zip(keys, (t1 - t0, t2 - t1, t3 - t2, t3 - t0, c1[0] - c0[0], c1[1] - c0[1],
+                               sum(r["run_wall_time_s"] for r in outcome.rows),
+                               sum(r["run_cpu_time_s"] for r in outcome.rows)), strict=True):
+            every[k].append(v)
+    for k in ("start_s", "warm_s", "runs_s", "total_s"):
+        rec[k] = min(every[k])
+    rec["runs_per_s"] = n / rec["runs_s"]
+    rec["runs_per_s_total"] = n / rec["total_s"]
+    rec["all"] = every
+    rec["load_average_after"] = load_average()
+    return rec
+
+
+def _line(r: dict) -> str:
+    return (f"{r['executor']:<13} {r['backend']:<5} {r['n_runs']:4d} runs: start {r['start_s']:5.2f} s  "
+            f"warm {r['warm_s']:5.2f} s  runs {r['runs_s']:6.2f} s ({r['runs_per_s']:6.1f} runs/s)  "
+            f"total {r['total_s']:6.2f} s  load {r['load_average_before'][0]:.2f} -> "
+            f"{r['load_average_after'][0]:.2f}")
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m flexmodal.benchmarks.sweep_throughput",
-                                     description=__doc__)
+                                     description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeats", type=int, default=2)
+    parser.add_argument("--rate-runs", type=int, default=128, help="runs of the fast-backend rate cases")
+    parser.add_argument("--only", choices=("scaling", "rate"), default=None, help="run one part only")
     parser.add_argument("--out", default=str(DEFAULT_OUT), help="JSON report ('-' to not save)")
     args = parser.parse_args(argv)
     load_before = load_average()
     records = []
-    for name in EXECUTORS:
-        records.append(measure(name, args.repeats))
-        print(f"{name:<14} runs {records[-1]['runs_s']:6.2f} s   total {records[-1]['total_s']:6.2f} s",
-              file=sys.stderr)
-    by = {r["executor"]: r for r in records}
-    ratios = {
-        "speedup_workers2_vs_1_runs": by["workers-1"]["runs_s"] / by["workers-2"]["runs_s"],
-        "speedup_workers2_vs_1_total": by["workers-1"]["total_s"] / by["workers-2"]["total_s"],
-        "dask_over_pool_runs": by["dask-local-2"]["runs_s"] / by["workers-2"]["runs_s"],
-        "dask_over_pool_total": by["dask-local-2"]["total_s"] / by["workers-2"]["total_s"],
-    }
-    report = {"benchmark": "sweep throughput, 32 runs of the 20 s paper scenario, N = 8",
-              "command": "python -m flexmodal.benchmarks.sweep_throughput " + " ".join(argv or sys.argv[1:]),
+    cases = []
+    if args.only in (None, "scaling"):
+        cases += [(name, "numpy", 32) for name in EXECUTORS]
+    if args.only in (None, "rate"):
+        cases += [(name, "fast", args.rate_runs) for name in EXECUTORS]
+    for name, backend, n in cases:
+        records.append(measure(name, backend, n, args.repeats))
+        print(_line(records[-1]), file=sys.stderr)
+    by = {(r["executor"], r["backend"]): r for r in records}
+    ratios = {}
+    for backend in ("numpy", "fast"):
+        if ("workers-1", backend) not in by:
+            continue
+        one, two, dask = (by[(e, backend)] for e in EXECUTORS)
+        ratios[backend] = {
+            "speedup_workers2_vs_1_runs": one["runs_s"] / two["runs_s"],
+            "speedup_workers2_vs_1_total": one["total_s"] / two["total_s"],
+            "dask_over_pool_runs": dask["runs_s"] / two["runs_s"],
+            "dask_over_pool_total": dask["total_s"] / two["total_s"],
+            "runs_per_s": {e: by[(e, backend)]["runs_per_s"] for e in EXECUTORS},
+        }
+    report = {"benchmark": "sweep throughput, the 20 s paper scenario at N = 8 (EI in [1.95, 2.05])",
+              "command": "python -m flexmodal.benchmarks.sweep_throughput " + " ".join(
+                  sys.argv[1:] if argv is None else argv),
               "machine": machine_info(), "load_average_before": load_before,
               "load_average_after": load_average(), "records": records, "ratios": ratios}
     print(json.dumps(ratios, indent=1))

@@ -189,7 +189,7 @@ def test_interrupt_then_resume_runs_only_the_missing(tmp_path, executor):
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
-    assert "interrupted" in err and "Traceback" not in err and "WARNING" not in err
+    assert "interrupted" in err and "Traceback" not in err and "WARNING" not in err, err
     files = list((out / "runs").glob("*.json"))
     present = len(files)
     assert 2 <= present < 16  # interrupted mid-sweep, the finished runs kept

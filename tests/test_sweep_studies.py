@@ -65,13 +65,15 @@ def test_gain_tuning_spec_runs_one_point(tmp_path):
     assert 0.0 < row["derived.settling_time"] < 20.0 and 0.0 < row["derived.peak_w_tip"] < 0.02  # below B2
 
 
-def test_throughput_benchmark_spec_is_32_paper_runs_at_n8():
+@pytest.mark.parametrize("backend", ["numpy", "fast"])
+def test_throughput_benchmark_spec_is_32_paper_runs_at_n8(backend):
     from flexmodal.benchmarks.sweep_throughput import EXECUTORS, SPEC
 
     from flexmodal.sweep import parse_spec
 
-    runs = parse_spec(SPEC).runs()
-    assert len(runs) == 32 and len({r.key for r in runs}) == 32
+    spec = parse_spec(SPEC.format(backend=backend, n=32))
+    runs = spec.runs()
+    assert spec.backend == backend and len(runs) == 32 and len({r.key for r in runs}) == 32
     assert all(r.scenario["simulation"]["n_modes"] == 8 and r.scenario["simulation"]["t_final"] == 20.0
                for r in runs)
     assert all(1.95 <= r.values["beam.EI"] <= 2.05 for r in runs)

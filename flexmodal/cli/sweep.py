@@ -1,7 +1,8 @@
 """``flexmodal sweep``: run a sweep spec (resumable), or plot its results.
 
-* ``flexmodal sweep SPEC.toml --out DIR [--workers N] [--dask local|ADDRESS] [--json]`` runs the
-  runs of the spec that ``DIR`` does not hold yet and writes ``DIR/runs.csv`` (+ ``runs.json``).
+* ``flexmodal sweep SPEC.toml --out DIR [--workers N] [--dask local|ADDRESS] [--backend numpy|fast]
+  [--json]`` runs the runs of the spec that ``DIR`` does not hold yet and writes ``DIR/runs.csv``
+  (+ ``runs.json``).  ``--backend`` overrides the spec's ``backend`` (default numpy).
   ``SPEC`` is a file, or the name of a shipped spec (``convergence``, ``gain-tuning``, ...).
 * ``flexmodal sweep plot DIR --x AXIS --y METRIC [--hue AXIS] [--heatmap]`` draws the table.
 """
@@ -9,6 +10,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import sys
 from pathlib import Path
@@ -30,6 +32,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                    help="worker processes (default: the number of CPUs; 1 runs in this process)")
     g.add_argument("--dask", metavar="local|ADDRESS", default=None,
                    help="run on Dask: a LocalCluster of --workers processes, or an existing scheduler")
+    g.add_argument("--backend", choices=("numpy", "fast"), default=None,
+                   help="numpy, or the compiled path (default: the spec's 'backend', else numpy)")
     g.add_argument("--keep-results", action="store_true",
                    help="save each run's results to DIR/results/KEY.npz")
     g.add_argument("--json", action="store_true", help='print {"done", "skipped", "failed", "runs"} as JSON')
@@ -69,6 +73,8 @@ def _run(args: argparse.Namespace) -> int:
         raise ValueError(f"--workers must be an integer >= 1, got {workers}")
     path = Path(args.spec)
     spec = load_spec(path if path.exists() or path.suffix == ".toml" else shipped_spec(args.spec))
+    if args.backend is not None:
+        spec = dataclasses.replace(spec, backend=args.backend)
     n = len(spec.runs())  # validates the axes before any worker starts
     executor = make_executor(workers, args.dask)
     outcome = run_sweep(spec, args.out, executor, keep_results=args.keep_results,
@@ -79,7 +85,7 @@ def _run(args: argparse.Namespace) -> int:
         print(f"sweep {spec.origin}: {n} runs: {outcome.done} run now ({outcome.failed} failed), "
               f"{outcome.skipped} skipped (already done)"
               + (f", {outcome.interrupted} not run (interrupted)" if outcome.interrupted else "")
-              + f"; {outcome.executor}")
+              + f"; {outcome.executor}, backend {spec.backend}")
         print(f"table: {Path(args.out) / 'runs.csv'} (columns described in {Path(args.out) / 'runs.json'})")
     if outcome.interrupted:
         print(f"{outcome.reason}: {outcome.interrupted} runs not done; re-run the same command to do them",
@@ -106,7 +112,8 @@ def _plot(args: argparse.Namespace) -> int:
     if args.dir is None:
         raise ValueError("sweep plot needs the results folder: flexmodal sweep plot DIR --x AXIS --y METRIC")
     run_only = [opt for opt, v in (("--workers", args.workers), ("--dask", args.dask),
-                                   ("--keep-results", args.keep_results), ("--json", args.json)) if v]
+                                   ("--backend", args.backend), ("--keep-results", args.keep_results),
+                                   ("--json", args.json)) if v]
     if run_only:
         raise ValueError(f"{run_only[0]} is an option of a sweep run, not of 'sweep plot'")
     if not args.x or not args.y:

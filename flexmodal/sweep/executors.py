@@ -33,7 +33,8 @@ import signal
 from collections.abc import Callable, Iterable, Iterator
 from typing import Any, Protocol, runtime_checkable
 
-__all__ = ["Executor", "InProcess", "ProcessPool", "Dask", "WorkerLostError", "make_executor", "DASK_MISSING"]
+__all__ = ["Executor", "InProcess", "ProcessPool", "Dask", "WorkerLostError", "make_executor", "DASK_MISSING",
+           "LOCAL_CLUSTER_CONFIG"]
 
 #: The one-line error for ``--dask`` when the optional ``dask[distributed]`` extra is not installed.
 DASK_MISSING = ("--dask needs the optional dependency dask[distributed]: "
@@ -208,6 +209,17 @@ class ProcessPool:
             p.join(timeout=5)
 
 
+#: Dask settings of the LocalCluster this module starts (its workers get them through their nanny).
+#: A sweep's tasks are whole runs, all the cores run them: the worker's statistical profiler
+#: (a thread that takes the GIL every 10 ms to walk the task's stack) only slows them, and the
+#: memory and system monitors need not poll 10 and 2 times a second.
+LOCAL_CLUSTER_CONFIG: dict[str, Any] = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.admin.system-monitor.interval": "2s",
+}
+
+
 class Dask:
     """Dask distributed: a LocalCluster (``address=None``) or an existing scheduler.
 
@@ -230,9 +242,12 @@ class Dask:
         if address is None:
             import logging
 
+            import dask
+
             # silence_logs: no worker chatter on stderr (e.g. warnings for the runs cancelled at Ctrl-C)
-            self._cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=processes,
-                                         dashboard_address=None, silence_logs=logging.ERROR)
+            with dask.config.set(LOCAL_CLUSTER_CONFIG):
+                self._cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=processes,
+                                             dashboard_address=None, silence_logs=logging.ERROR)
             self._client = Client(self._cluster)
             self.name = f"dask LocalCluster ({workers} {'processes' if processes else 'threads'})"
         else:
