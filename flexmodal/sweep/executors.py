@@ -239,6 +239,7 @@ class Dask:
         except ModuleNotFoundError:
             raise ValueError(DASK_MISSING) from None
         self._cluster = None
+        self._processes = processes
         if address is None:
             import logging
 
@@ -305,9 +306,23 @@ class Dask:
         """
         if interrupted and self._futures:
             self._client.cancel(self._futures)
+        if self._cluster is not None and self._processes:
+            # the worker processes of our LocalCluster may log shutdown races at ERROR level (a
+            # heartbeat to the scheduler that is closing); they are noise once the sweep is over
+            try:
+                self._client.run(_quiet_worker_logs)
+            except Exception:  # noqa: BLE001 - a worker already gone has nothing to say
+                pass
         self._client.close()
         if self._cluster is not None:
             self._cluster.close()
+
+
+def _quiet_worker_logs() -> None:
+    """In a Dask worker process: log only CRITICAL messages of ``distributed`` from now on."""
+    import logging
+
+    logging.getLogger("distributed").setLevel(logging.CRITICAL)
 
 
 def make_executor(workers: int, dask: str | None = None, processes: bool = True) -> Executor:
