@@ -19,7 +19,8 @@ Each case runs the whole sweep into a fresh folder, ``repeats`` times, and keeps
 * ``start_s``: starting the executor (the pool is forked at its first run; a LocalCluster starts
   its scheduler and worker processes here);
 * ``warm_s``: the executor's warm-up (:func:`flexmodal.sweep.run.warm_up` where the runs will
-  execute: in this process before the pool forks, on every Dask worker);
+  execute: in this process before the pool forks, on every Dask worker; in this process for
+  ``--workers 1``, whose executor leaves it to the first run);
 * ``runs_s``: :func:`flexmodal.sweep.run_sweep` on the started, warm executor (steady throughput);
 * ``total_s``: the three together, i.e. what a user waits for (``runs_per_s`` is on ``runs_s``,
   ``runs_per_s_total`` on ``total_s``);
@@ -92,6 +93,8 @@ def measure(name: str, backend: str, n: int, repeats: int) -> dict:
             ex = EXECUTORS[name]()
             t1 = time.perf_counter()
             ex.prepare(functools.partial(warm_up, backend))
+            if isinstance(ex, InProcess):  # its prepare does nothing (the first run imports): do it
+                warm_up(backend)           # here, so that every case's runs_s starts warm
             t2 = time.perf_counter()
             outcome = run_sweep(spec, folder, ex)  # closes the executor (workers reaped)
             t3 = time.perf_counter()
