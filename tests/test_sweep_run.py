@@ -24,8 +24,8 @@ ROOT = Path(__file__).resolve().parents[1]
 #: The issue's spec with a shorter horizon (0.5 s), for the tests that only need some runs.
 SHORT_SPEC = ISSUE_SPEC.replace('"simulation.t_final" = 2.0', '"simulation.t_final" = 0.5')
 
-INFO = ["status", "message", "run_wall_time_s", "finished_at", "host", "version.flexmodal",
-        "version.numpy", "version.scipy"]
+INFO = ["status", "message", "backend", "run_wall_time_s", "run_cpu_time_s", "finished_at", "host",
+        "version.flexmodal", "version.numpy", "version.scipy"]
 
 
 def _json_run(capsys, argv):
@@ -189,7 +189,7 @@ def test_interrupt_then_resume_runs_only_the_missing(tmp_path, executor):
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
-    assert "interrupted" in err and "Traceback" not in err and "WARNING" not in err
+    assert "interrupted" in err and "Traceback" not in err and "WARNING" not in err, err
     files = list((out / "runs").glob("*.json"))
     present = len(files)
     assert 2 <= present < 16  # interrupted mid-sweep, the finished runs kept
