@@ -284,3 +284,25 @@ def test_closed_loop_exposes_what_the_compiled_model_reads():
         assert pd.theta_ddot_mode == "none" and pd.feedforward is None and pd.state_index == ()
     finally:
         unregister(_HubPD.name)
+
+
+@pytest.mark.parametrize("name", ["modal-true", "fd-estimate"])
+def test_sampled_signals_are_the_rhs_signals_bit_for_bit(name):
+    """The sampler (laws only, one row of the plant product for theta'') gives exactly the signals the
+    full right-hand side leaves in its work arrays: same operations in the same order."""
+    from flexmodal.fast.api import _CompiledSamples
+
+    sc = paper_scenario(**SCENARIOS[name])
+    loop = ClosedLoop(build_plant(sc), sc)
+    M = build_model(loop)
+    rng = np.random.default_rng(3)
+    Y = loop.initial_state() + rng.standard_normal((5, loop.n_states)) * 1e-5
+    t = rng.uniform(0.0, 20.0, 5)
+    ev = _CompiledSamples(loop, M).evaluate_many(t, Y)
+    W = kernels.work_arrays(M)
+    out = np.empty(loop.n_states)
+    for k in range(t.size):
+        a = kernels.closed_loop_rhs(t[k], Y[k], M, W, out)
+        assert ev.theta_ddot[k, 0] == a and ev.u0[k, 0] == W[5][0] and ev.uL[k, 0] == W[5][1]
+        np.testing.assert_array_equal(ev.u[k], W[2])
+        np.testing.assert_array_equal(ev.readings.w_xxxx[k], W[0][1 + M.nq:1 + 2 * M.nq])

@@ -25,8 +25,8 @@ from . import _cache
 from . import _generated_paper as gen
 from .model import DIST_CONSTANT, DIST_PAPER, PAR
 
-__all__ = ["csr_matvec", "work_arrays", "closed_loop_rhs", "margins", "all_finite", "sample_signals",
-           "set_callback"]
+__all__ = ["csr_matvec", "row_value", "work_arrays", "closed_loop_rhs", "margins", "all_finite",
+           "sample_signals", "set_callback"]
 
 _cache.ensure_fresh()
 _jit = numba.njit(cache=True, error_model="numpy")
@@ -76,10 +76,13 @@ def csr_matvec(ptr, ind, val, MT, R, x, out, add):
                 out[i] = 0.0
         for j in range(MT.shape[0]):
             xj = x[j]
-            if xj != 0.0:
-                row = MT[j]
-                for i in range(R[j, 0], R[j, 1]):
-                    out[i] += row[i] * xj
+            a, b = R[j, 0], R[j, 1]
+            # views from 0 with a branch-free body: the loop LLVM vectorises (3x faster than indexing
+            # from R[j, 0] directly, measured at N = 8)
+            row = MT[j, a:b]
+            o = out[a:b]
+            for i in range(b - a):
+                o[i] += row[i] * xj
         return
     for i in range(n):
         s = 0.0
@@ -118,9 +121,27 @@ def work_arrays(M):
 
 
 @_jit
-def closed_loop_rhs(t, Y, M, W, out):
-    """dY/dt of the closed loop into ``out``; ``W`` from :func:`work_arrays`.
+def row_value(ptr, ind, val, MT, R, i, x, init, add):
+    """Row ``i`` of :func:`csr_matvec` (``out[i]`` equal to ``init`` before the call): the same
+    products summed in the same order, so the value is bit-identical to the full product's."""
+    if MT.shape[0] > 0:
+        acc = init if add else 0.0
+        for j in range(MT.shape[0]):
+            if R[j, 0] <= i < R[j, 1]:
+                acc += MT[j, i] * x[j]
+        return acc
+    s = 0.0
+    for k in range(ptr[i], ptr[i + 1]):
+        s += val[k] * x[ind[k]]
+    return init + s if add else s
 
+
+@_jit
+def _evaluate(t, Y, M, W, out, full):
+    """The closed loop at (t, Y): the laws' signals into ``W`` and, with ``full``, dY/dt into ``out``.
+
+    Without ``full`` only the joint-acceleration row of the plant's dynamics is formed (the exact
+    theta'' the laws feed forward), bit-identical to the full evaluation's value.
     Returns the joint acceleration used by the laws (rad/s^2).
     """
     ns, nq = M.ns, M.nq
@@ -150,21 +171,38 @@ def closed_loop_rhs(t, Y, M, W, out):
     f[1] = uL + dL
     for i in range(nq):
         f[2 + i] = uf[i] + dd[i]
-    csr_matvec(M.A_ptr, M.A_ind, M.A_val, M.A_T, M.A_R, Y, out, False)
-    csr_matvec(M.B_ptr, M.B_ind, M.B_val, M.B_T, M.B_R, f, out, True)
+    if full:
+        csr_matvec(M.A_ptr, M.A_ind, M.A_val, M.A_T, M.A_R, Y, out, False)
+        csr_matvec(M.B_ptr, M.B_ind, M.B_val, M.B_T, M.B_R, f, out, True)
     if not M.estimate:
-        a = out[M.i_thdd] / (1.0 - p[FFS])
-        for j in range(ns):
-            out[j] = out[j] + a * M.ff_resp[j]
+        if full:
+            acc = out[M.i_thdd]
+        else:
+            acc = row_value(M.B_ptr, M.B_ind, M.B_val, M.B_T, M.B_R, M.i_thdd, f,
+                            row_value(M.A_ptr, M.A_ind, M.A_val, M.A_T, M.A_R, M.i_thdd, Y, 0.0, False), True)
+        a = acc / (1.0 - p[FFS])
+        if full:
+            for j in range(ns):
+                out[j] = out[j] + a * M.ff_resp[j]
         uL = uL + a * p[FFL]
         for i in range(nq):
             uf[i] = uf[i] + a * M.ff[i]
     sv[0], sv[1], sv[2], sv[3], sv[4], sv[5], sv[6] = u0, uL, d0, dL, e0, eL, a
-    out[ns] = phi0_dot(wxx0, u0, e0, EIv, p[K1])
-    out[ns + 1] = phiL_dot(wxxxL, uL, eL, EIv, p[K2])
-    for i in range(nq):
-        out[ns + 2 + i] = phi_dot(meas[iw4 + i], uf[i], dh[i], EIv, p[K3])
+    if full:
+        out[ns] = phi0_dot(wxx0, u0, e0, EIv, p[K1])
+        out[ns + 1] = phiL_dot(wxxxL, uL, eL, EIv, p[K2])
+        for i in range(nq):
+            out[ns + 2 + i] = phi_dot(meas[iw4 + i], uf[i], dh[i], EIv, p[K3])
     return a
+
+
+@_jit
+def closed_loop_rhs(t, Y, M, W, out):
+    """dY/dt of the closed loop into ``out``; ``W`` from :func:`work_arrays`.
+
+    Returns the joint acceleration used by the laws (rad/s^2).
+    """
+    return _evaluate(t, Y, M, W, out, True)
 
 
 @_jit
@@ -196,15 +234,16 @@ def margins(Y, M, W, g):
 
 @_jit
 def sample_signals(t, Y, M, meas, sv, u, dh, d):
-    """The laws' signals at samples (rows of ``Y``) into the output arrays, by :func:`closed_loop_rhs`.
+    """The laws' signals at samples (rows of ``Y``) into the output arrays, as :func:`closed_loop_rhs`
+    computes them (bit-identical) without forming the state derivative.
 
     ``meas`` (n_t, 6 + 3 nq) sensor rows (layout of the module docstring), ``sv`` (n_t, 7) scalars
     as in :func:`work_arrays`, ``u``, ``dh``, ``d`` (n_t, nq).
     """
     W = work_arrays(M)
-    out = np.empty(Y.shape[1])
+    out = np.empty(0)
     for k in range(t.size):
-        closed_loop_rhs(t[k], Y[k], M, W, out)
+        _evaluate(t[k], Y[k], M, W, out, False)  # the laws only: no full plant product
         meas[k] = W[0]
         u[k] = W[2]
         dh[k] = W[3]

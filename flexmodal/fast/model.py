@@ -94,8 +94,10 @@ def _measure_row(meas) -> np.ndarray:
 
 
 #: Operators with at least this fraction of non-zeros are stored dense (transposed, for a SIMD
-#: column sweep) instead of CSR: the Galerkin sensor and input maps; the FD stencils stay CSR.
-DENSE_FILL = 0.3
+#: column sweep) instead of CSR: the Galerkin dynamics (25 % filled), sensor and input maps; the FD
+#: stencils (at most 13 % filled) stay CSR.  A vectorised dense sweep costs about a sixth of a CSR
+#: entry per entry (measured), so dense pays from ~0.15 up.
+DENSE_FILL = 0.2
 
 
 def _csr(M: np.ndarray) -> tuple[np.ndarray, ...]:

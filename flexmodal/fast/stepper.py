@@ -73,6 +73,20 @@ def _rms(v):
 
 
 @_jit
+def _combine(K, c, s, out):
+    """``out[j] = sum_{r < s} K[r, j] c[r]``, summed in r order for each j (as a scalar loop over r
+    would), with the state index innermost so that the loop vectorises."""
+    n = out.size
+    for j in range(n):
+        out[j] = 0.0
+    for r in range(s):
+        cr = c[r]
+        row = K[r]
+        for j in range(n):
+            out[j] += row[j] * cr
+
+
+@_jit
 def _dense_dop(F, y_old, t_old, h, t, out):
     """DOP853's dense output at t (scipy's nested evaluation, highest coefficient first)."""
     x = (t - t_old) / h
@@ -220,6 +234,7 @@ def dop853(M, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t
     e3 = np.empty(n)
     F = np.empty((7, n))
     f = np.empty(n)
+    acc = np.empty(n)
     st[0] = 1
     st[1] = OK
     st[3] = 0
@@ -277,31 +292,24 @@ def dop853(M, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t
             h_abs = abs(h)
             K[0] = f
             for s in range(1, ns_):
+                _combine(K, A[s], s, acc)
                 for j in range(n):
-                    acc = 0.0
-                    for r in range(s):
-                        acc += K[r, j] * A[s, r]
-                    ytmp[j] = y[j] + acc * h
+                    ytmp[j] = y[j] + acc[j] * h
                 if not _fun(t + C[s] * h, ytmp, M, W, K[s], st, fail_y, ff):
                     st[1] = NON_FINITE
                     return
+            _combine(K, B, ns_, acc)
             for j in range(n):
-                acc = 0.0
-                for r in range(ns_):
-                    acc += K[r, j] * B[r]
-                ynew[j] = y[j] + h * acc
+                ynew[j] = y[j] + h * acc[j]
             if not _fun(t + h, ynew, M, W, K[ns_], st, fail_y, ff):
                 st[1] = NON_FINITE
                 return
+            _combine(K, E5, ns_ + 1, e5)
+            _combine(K, E3, ns_ + 1, e3)
             for j in range(n):
                 scale[j] = atol + max(abs(y[j]), abs(ynew[j])) * rtol
-                a5 = 0.0
-                a3 = 0.0
-                for r in range(ns_ + 1):
-                    a5 += K[r, j] * E5[r]
-                    a3 += K[r, j] * E3[r]
-                e5[j] = a5 / scale[j]
-                e3[j] = a3 / scale[j]
+                e5[j] = e5[j] / scale[j]
+                e3[j] = e3[j] / scale[j]
             n5 = 0.0
             n3 = 0.0
             for j in range(n):
@@ -334,12 +342,9 @@ def dop853(M, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t
             running = False
         # dense output: three extra stages
         for s in range(ns_ + 1, 16):
-            a_row = AX[s - ns_ - 1]
+            _combine(K, AX[s - ns_ - 1], s, acc)
             for j in range(n):
-                acc = 0.0
-                for r in range(s):
-                    acc += K[r, j] * a_row[r]
-                ytmp[j] = y_old[j] + acc * h
+                ytmp[j] = y_old[j] + acc[j] * h
             if not _fun(t_old + CX[s - ns_ - 1] * h, ytmp, M, W, K[s], st, fail_y, ff):
                 st[1] = NON_FINITE
                 return
@@ -349,11 +354,9 @@ def dop853(M, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t
             F[1, j] = h * K[0, j] - dy
             F[2, j] = 2 * dy - h * (f[j] + K[0, j])
         for q in range(D.shape[0]):
+            _combine(K, D[q], 16, acc)
             for j in range(n):
-                acc = 0.0
-                for r in range(16):
-                    acc += D[q, r] * K[r, j]
-                F[3 + q, j] = h * acc
+                F[3 + q, j] = h * acc[j]
         k = _after_step(0, t_old, t, F, y_old, h, y, M, W, g, tmp, t_eval, k, out_t, out_Y, st, ff)
         if st[1] == BARRIER:
             return
