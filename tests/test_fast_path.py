@@ -58,14 +58,14 @@ def test_compiled_rhs_equals_numpy_rhs_on_random_states(name):
     assert M.dist_kind == DIST_PAPER
     rng = np.random.default_rng(7)
     Y0 = loop.initial_state()
-    W = kernels.work_arrays(M)
+    w = kernels.work_arrays(M.iv)
     out = np.empty(Y0.size)
     for _ in range(20):
         # perturbations small enough to stay inside the tip barrier B2 (3e-3 m)
         Y = Y0 + rng.standard_normal(Y0.size) * 1e-5
         t = float(rng.uniform(0.0, 20.0))
         ref = loop.rhs(t, Y)
-        kernels.closed_loop_rhs(t, Y, M, W, out)
+        kernels.closed_loop_rhs(t, Y, M.iv, M.fv, w, out)
         # same operations in another order (generated law expressions, probed operators): rounding
         # of sums of O(max|ydot|) terms, 1e-12 relative leaves three orders of margin (measured 2e-15)
         np.testing.assert_allclose(out, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
@@ -299,10 +299,11 @@ def test_sampled_signals_are_the_rhs_signals_bit_for_bit(name):
     Y = loop.initial_state() + rng.standard_normal((5, loop.n_states)) * 1e-5
     t = rng.uniform(0.0, 20.0, 5)
     ev = _CompiledSamples(loop, M).evaluate_many(t, Y)
-    W = kernels.work_arrays(M)
+    w = kernels.work_arrays(M.iv)
+    W = kernels.work_parts(w, M.nq)
     out = np.empty(loop.n_states)
     for k in range(t.size):
-        a = kernels.closed_loop_rhs(t[k], Y[k], M, W, out)
+        a = kernels.closed_loop_rhs(t[k], Y[k], M.iv, M.fv, w, out)
         assert ev.theta_ddot[k, 0] == a and ev.u0[k, 0] == W[5][0] and ev.uL[k, 0] == W[5][1]
         np.testing.assert_array_equal(ev.u[k], W[2])
         np.testing.assert_array_equal(ev.readings.w_xxxx[k], W[0][1 + M.nq:1 + 2 * M.nq])

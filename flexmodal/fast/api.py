@@ -109,10 +109,13 @@ def simulate_fast(scenario: Scenario, plant=None, progress=None) -> SimulationRe
     method = FAST_METHODS[s.method]
     if M.dist_kind == DIST_CALLBACK:
         kernels.set_callback(scenario.disturbances)
-    mode = stepper.RUN_RK4 if method == "rk4" else stepper.RUN_DOP853
-    try:
-        stepper.run(mode, M, Y0, float(scenario.t_final), float(s.dt or 0.0), t_eval, float(s.rtol),
-                    float(s.atol), *stepper.DOP853_TABLES, out_t, out_Y, st, ff, fail_y, *_no_samples(M))
+    try:  # one compiled entry point per method: a run compiles (or loads) only what it uses
+        if method == "rk4":
+            stepper.rk4(M.iv, M.fv, Y0, float(scenario.t_final), float(s.dt), t_eval, out_t, out_Y, st, ff,
+                        fail_y)
+        else:
+            stepper.dop853(M.iv, M.fv, Y0, float(scenario.t_final), t_eval, float(s.rtol), float(s.atol),
+                           *stepper.DOP853_TABLES, out_t, out_Y, st, ff, fail_y)
     finally:
         kernels.set_callback(None)
     out = _outcome(loop, st, ff, fail_y, out_t, out_Y)
@@ -129,12 +132,6 @@ def simulate_fast(scenario: Scenario, plant=None, progress=None) -> SimulationRe
     result.meta["fast"] = {"method": method, "requested_method": s.method,
                            "disturbances": ("paper", "constant", "python callback")[M.dist_kind]}
     return result
-
-
-def _no_samples(model):
-    """Empty sample arrays for the integration modes of :func:`flexmodal.fast.stepper.run`."""
-    return (np.zeros((0, 6 + 3 * model.nq)), np.zeros((0, 7)), np.zeros((0, model.nq)),
-            np.zeros((0, model.nq)), np.zeros((0, model.nq)))
 
 
 def _nonfinite_message(loop: ClosedLoop, t: float, y: np.ndarray) -> str:
@@ -180,18 +177,15 @@ class _CompiledSamples:
         """:meth:`ClosedLoop.evaluate_many` from the kernels (the paper controller's readings, estimates)."""
         from ..controllers.paper import Estimates
         from ..measurements import Measurements
-        from . import stepper
+        from .kernels import sample_signals
 
         M = self.model
         nt, nq = t.size, M.nq
         meas = np.empty((nt, 6 + 3 * nq))
         sv = np.empty((nt, 7))
         u, dh, d = np.empty((nt, nq)), np.empty((nt, nq)), np.empty((nt, nq))
-        st = np.array([nt, 0, 0, 0], dtype=np.int64)
-        tt = np.ascontiguousarray(t, dtype=float)
-        YY = np.ascontiguousarray(Y, dtype=float)
-        stepper.run(stepper.RUN_SAMPLES, M, YY[0], 0.0, 0.0, tt, 0.0, 0.0, *stepper.DOP853_TABLES, tt, YY, st,
-                    np.zeros(2), np.zeros(YY.shape[1]), meas, sv, u, dh, d)
+        tt, YY = np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(Y, dtype=float)
+        sample_signals(tt, YY, M.iv, M.fv, meas, sv, u, dh, d)
         col = [meas[:, [k]] for k in (0, 4 + 2 * nq)] + [sv[:, [k]] for k in range(7)]
         theta, theta_dot, u0, uL, d0, dL, d0h, dLh, a = col
         w_L, w_xx_0, w_xxx_L, w_t_L = (meas[:, [k]] for k in (1 + 2 * nq, 2 + 2 * nq, 3 + 2 * nq, 5 + 3 * nq))

@@ -11,7 +11,12 @@ stencils; one CSR loop serves both.  The laws are the generated kernels of
 affine split, or the causal estimate).
 
 Every kernel is ``numba.njit(cache=True)``: compiled once, then loaded from numba's on-disk
-cache (``__pycache__``) by later processes.
+cache (``__pycache__``) by later processes.  Compile time is spent per compiled function and
+per specialisation, and every compiled caller generates machine code again for what it links
+in: so the small helpers and the generated laws are inlined at numba's IR level
+(``inline="always"``, no function of their own), the closed loop (:func:`evaluate`) has one
+specialisation (its flags are runtime values, not literals), and array copies are loops (a
+slice assignment compiles numba's shape-mismatch error formatting).
 """
 
 from __future__ import annotations
@@ -23,33 +28,37 @@ import numpy as np
 
 from . import _cache
 from . import _generated_paper as gen
-from .model import DIST_CONSTANT, DIST_PAPER, PAR
+from .model import DIST_CONSTANT, DIST_PAPER, IV_DIST, IV_EST, IV_FLOATS, IV_NQ, IV_NS, IV_OPS, IV_THDD, PAR
 
-__all__ = ["csr_matvec", "row_value", "work_arrays", "closed_loop_rhs", "margins", "all_finite",
-           "sample_signals", "set_callback"]
+__all__ = ["zero", "copy", "csr_matvec", "row_value", "work_arrays", "work_parts", "evaluate",
+           "closed_loop_rhs", "margins", "all_finite", "sample_signals", "set_callback", "WORK_SIZE_FIXED"]
 
 _cache.ensure_fresh()
 _jit = numba.njit(cache=True, error_model="numpy")
+#: Small helpers: inlined into their callers at numba's IR level (no compiled function of their own).
+_inline = numba.njit(cache=True, error_model="numpy", inline="always")
 
-u0_law = _jit(gen.u0)
-uL_law = _jit(gen.uL)
-u_law = _jit(gen.u)
-phi0_dot = _jit(gen.phi0_dot)
-phiL_dot = _jit(gen.phiL_dot)
-phi_dot = _jit(gen.phi_dot)
-d0_hat = _jit(gen.d0_hat)
-dL_hat = _jit(gen.dL_hat)
-d_hat = _jit(gen.d_hat)
-theta_dd_hat = _jit(gen.theta_dd_hat)
-paper_d0 = _jit(gen.paper_d0)
-paper_dL = _jit(gen.paper_dL)
-paper_d = _jit(gen.paper_d)
+u0_law = _inline(gen.u0)
+uL_law = _inline(gen.uL)
+u_law = _inline(gen.u)
+phi0_dot = _inline(gen.phi0_dot)
+phiL_dot = _inline(gen.phiL_dot)
+phi_dot = _inline(gen.phi_dot)
+d0_hat = _inline(gen.d0_hat)
+dL_hat = _inline(gen.dL_hat)
+d_hat = _inline(gen.d_hat)
+theta_dd_hat = _inline(gen.theta_dd_hat)
+paper_d0 = _inline(gen.paper_d0)
+paper_dL = _inline(gen.paper_dL)
+paper_d = _inline(gen.paper_d)
 
 (EI, IH, MASS, RHO, LEN, THD, B1, B2, MU1, MU2, MU3, MU4, MU5, MU6, K1, K2, K3, FFL, FFS, TOL,
  D0, DL, DD) = range(len(PAR))
 
 
 _CALLBACK: list = [None]
+#: Size of the work array beyond 7 nq entries: 6 sensor rows, 2 point forces, 7 scalars.
+WORK_SIZE_FIXED = 6 + 2 + 7
 
 
 def set_callback(disturbances) -> None:
@@ -63,35 +72,62 @@ def _call_disturbances(t: float, x: np.ndarray, out: np.ndarray) -> tuple[float,
     return d0, dL
 
 
+@_inline
+def zero(out, n):
+    """``out[:n] = 0``."""
+    for i in range(n):
+        out[i] = 0.0
+
+
+@_inline
+def copy(src, dst):
+    """``dst[:] = src`` (same sizes) as a loop."""
+    for i in range(src.size):
+        dst[i] = src[i]
+
+
 @_jit
-def csr_matvec(ptr, ind, val, MT, R, x, out, add):
-    """``out[:rows] = M x[:cols]`` (``+=`` with ``add``): CSR rows, or a column sweep over the dense
-    transpose ``MT`` (column j non-zero in rows ``R[j, 0] <= i < R[j, 1]``) if it is not empty; both
-    sum each row in column order.  ``x`` and ``out`` may be longer than the operator (no slices:
-    contiguous arrays keep the loops vectorisable)."""
-    n = ptr.size - 1
-    if MT.shape[0] > 0:
-        if not add:
-            for i in range(n):
-                out[i] = 0.0
-        for j in range(MT.shape[0]):
+def csr_matvec(iv, fv, op, x, out):
+    """``out[:rows] += M x[:cols]`` for operator ``op`` (0 A, 1 B, 2 C) of the packed model: CSR rows,
+    or a column sweep over the dense transpose (column j non-zero in rows ``R[j, 0] <= i < R[j, 1]``);
+    both sum each row in column order (after :func:`zero`, ``0.0 + sum``: the product itself).
+    ``x`` and ``out`` may be longer than the operator."""
+    h = IV_OPS + 8 * op
+    n, nc, po, io, ro, vo, to = iv[h], iv[h + 1], iv[h + 2], iv[h + 3], iv[h + 4], iv[h + 5], iv[h + 6]
+    if iv[h + 7] == 1:
+        for j in range(nc):
             xj = x[j]
-            a, b = R[j, 0], R[j, 1]
+            a, b = iv[ro + 2 * j], iv[ro + 2 * j + 1]
             # views from 0 with a branch-free body: the loop LLVM vectorises (3x faster than indexing
             # from R[j, 0] directly, measured at N = 8)
-            row = MT[j, a:b]
+            row = fv[to + j * n + a:to + j * n + b]
             o = out[a:b]
             for i in range(b - a):
                 o[i] += row[i] * xj
         return
     for i in range(n):
         s = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            s += val[k] * x[ind[k]]
-        if add:
-            out[i] += s
-        else:
-            out[i] = s
+        for k in range(iv[po + i], iv[po + i + 1]):
+            s += fv[vo + k] * x[iv[io + k]]
+        out[i] += s
+
+
+@_inline
+def row_value(iv, fv, op, i, x, init):
+    """Row ``i`` of :func:`csr_matvec` (``out[i]`` equal to ``init`` before the call): the same
+    products summed in the same order, so the value is bit-identical to the full product's."""
+    h = IV_OPS + 8 * op
+    n, nc, po, io, ro, vo, to = iv[h], iv[h + 1], iv[h + 2], iv[h + 3], iv[h + 4], iv[h + 5], iv[h + 6]
+    if iv[h + 7] == 1:
+        acc = init
+        for j in range(nc):
+            if iv[ro + 2 * j] <= i < iv[ro + 2 * j + 1]:
+                acc += fv[to + j * n + i] * x[j]
+        return acc
+    s = 0.0
+    for k in range(iv[po + i], iv[po + i + 1]):
+        s += fv[vo + k] * x[iv[io + k]]
+    return init + s
 
 
 @_jit
@@ -110,44 +146,49 @@ def _disturbances(t, k, x, p, d):
 
 
 @_jit
-def work_arrays(M):
-    """Work arrays of :func:`closed_loop_rhs`: (sensors, forces, u, d_hat, d, scalars).
+def work_arrays(iv):
+    """The work array of :func:`evaluate` (one array; :func:`work_parts` names its parts)."""
+    return np.zeros(WORK_SIZE_FIXED + 7 * iv[IV_NQ])
 
-    After a call they hold that evaluation's signals: the sensor rows, the total forces, u(x),
+
+@_inline
+def _work(w, nq):
+    """Views of the work array: (sensors, forces, u, d_hat, d, scalars).
+
+    After an evaluation they hold its signals: the sensor rows, the total forces, u(x),
     d_hat(x), d(x) and the scalars (u0, uL, d0, dL, d0_hat, dL_hat, theta_ddot).
     """
-    return (np.zeros(6 + 3 * M.nq), np.zeros(2 + M.nq), np.zeros(M.nq), np.zeros(M.nq), np.zeros(M.nq),
-            np.zeros(7))
+    o1 = 6 + 3 * nq
+    o2 = o1 + 2 + nq
+    o3, o4, o5 = o2 + nq, o2 + 2 * nq, o2 + 3 * nq
+    return w[:o1], w[o1:o2], w[o2:o3], w[o3:o4], w[o4:o5], w[o5:]
+
+
+def work_parts(w: np.ndarray, nq: int) -> tuple[np.ndarray, ...]:
+    """:func:`_work` in Python: views (sensors, forces, u, d_hat, d, scalars) of a work array."""
+    o = np.cumsum([6 + 3 * nq, 2 + nq, nq, nq, nq])
+    return tuple(np.split(w, o))
 
 
 @_jit
-def row_value(ptr, ind, val, MT, R, i, x, init, add):
-    """Row ``i`` of :func:`csr_matvec` (``out[i]`` equal to ``init`` before the call): the same
-    products summed in the same order, so the value is bit-identical to the full product's."""
-    if MT.shape[0] > 0:
-        acc = init if add else 0.0
-        for j in range(MT.shape[0]):
-            if R[j, 0] <= i < R[j, 1]:
-                acc += MT[j, i] * x[j]
-        return acc
-    s = 0.0
-    for k in range(ptr[i], ptr[i + 1]):
-        s += val[k] * x[ind[k]]
-    return init + s if add else s
+def evaluate(t, Y, iv, fv, w, out):
+    """The closed loop at (t, Y) of the packed model (``iv``, ``fv``): the laws' signals into the
+    work array ``w`` and, if ``out`` is not empty, dY/dt
+    into ``out``.
 
-
-@_jit
-def _evaluate(t, Y, M, W, out, full):
-    """The closed loop at (t, Y): the laws' signals into ``W`` and, with ``full``, dY/dt into ``out``.
-
-    Without ``full`` only the joint-acceleration row of the plant's dynamics is formed (the exact
+    With an empty ``out`` only the joint-acceleration row of the plant's dynamics is formed (the exact
     theta'' the laws feed forward), bit-identical to the full evaluation's value.
     Returns the joint acceleration used by the laws (rad/s^2).
     """
-    ns, nq = M.ns, M.nq
-    p = M.par
-    meas, f, uf, dh, dd, sv = W
-    csr_matvec(M.C_ptr, M.C_ind, M.C_val, M.C_T, M.C_R, Y, meas, False)
+    ns, nq = iv[IV_NS], iv[IV_NQ]
+    full = out.size > 0  # a runtime flag: one compiled specialisation serves both uses
+    o = IV_FLOATS
+    xs, B3s = fv[iv[o]:iv[o] + nq], fv[iv[o + 1]:iv[o + 1] + nq]
+    ffs, ff_resp, p = fv[iv[o + 2]:iv[o + 2] + nq], fv[iv[o + 3]:iv[o + 3] + ns], fv[iv[o + 4]:]
+    estimate = iv[IV_EST] != 0
+    meas, f, uf, dh, dd, sv = _work(w, nq)
+    zero(meas, meas.size)
+    csr_matvec(iv, fv, 2, Y, meas)
     iw, iw4, iwt = 1, 1 + nq, 5 + 2 * nq
     theta, theta_dot = meas[0], meas[4 + 2 * nq]
     wL, wtL, wxx0, wxxxL = meas[1 + 2 * nq], meas[5 + 3 * nq], meas[2 + 2 * nq], meas[3 + 2 * nq]
@@ -156,37 +197,38 @@ def _evaluate(t, Y, M, W, out, full):
     e0 = d0_hat(Y[ns], theta_dot, Ih, p[K1])
     eL = dL_hat(Y[ns + 1], theta_dot, wtL, L, m, p[K2])
     for i in range(nq):
-        dh[i] = d_hat(Y[ns + 2 + i], M.x[i], theta_dot, meas[iwt + i], rho, p[K3])
-    d0, dL = _disturbances(t, M.dist_kind, M.x, p, dd)
+        dh[i] = d_hat(Y[ns + 2 + i], xs[i], theta_dot, meas[iwt + i], rho, p[K3])
+    d0, dL = _disturbances(t, iv[IV_DIST], xs, p, dd)
     u0 = u0_law(theta, theta_dot, wxx0, e0, p[THD], Ih, EIv, p[MU1], p[MU2], p[B1])
-    if M.estimate:
+    if estimate:
         a = theta_dd_hat(wxx0, u0, e0, EIv, Ih)
     else:
         a = 0.0
     uL = uL_law(wL, wtL, wxxxL, a, eL, m, L, EIv, p[MU3], p[MU4], p[B2])
     for i in range(nq):
-        uf[i] = u_law(M.x[i], meas[iw + i], meas[iwt + i], meas[iw4 + i], a, dh[i], rho, EIv, p[MU5],
-                      p[MU6], M.B3[i])
+        uf[i] = u_law(xs[i], meas[iw + i], meas[iwt + i], meas[iw4 + i], a, dh[i], rho, EIv, p[MU5],
+                      p[MU6], B3s[i])
     f[0] = u0 + d0
     f[1] = uL + dL
     for i in range(nq):
         f[2 + i] = uf[i] + dd[i]
     if full:
-        csr_matvec(M.A_ptr, M.A_ind, M.A_val, M.A_T, M.A_R, Y, out, False)
-        csr_matvec(M.B_ptr, M.B_ind, M.B_val, M.B_T, M.B_R, f, out, True)
-    if not M.estimate:
+        zero(out, ns)
+        csr_matvec(iv, fv, 0, Y, out)
+        csr_matvec(iv, fv, 1, f, out)
+    if not estimate:
+        i_thdd = iv[IV_THDD]
         if full:
-            acc = out[M.i_thdd]
+            acc = out[i_thdd]
         else:
-            acc = row_value(M.B_ptr, M.B_ind, M.B_val, M.B_T, M.B_R, M.i_thdd, f,
-                            row_value(M.A_ptr, M.A_ind, M.A_val, M.A_T, M.A_R, M.i_thdd, Y, 0.0, False), True)
+            acc = row_value(iv, fv, 1, i_thdd, f, row_value(iv, fv, 0, i_thdd, Y, 0.0))
         a = acc / (1.0 - p[FFS])
         if full:
             for j in range(ns):
-                out[j] = out[j] + a * M.ff_resp[j]
+                out[j] = out[j] + a * ff_resp[j]
         uL = uL + a * p[FFL]
         for i in range(nq):
-            uf[i] = uf[i] + a * M.ff[i]
+            uf[i] = uf[i] + a * ffs[i]
     sv[0], sv[1], sv[2], sv[3], sv[4], sv[5], sv[6] = u0, uL, d0, dL, e0, eL, a
     if full:
         out[ns] = phi0_dot(wxx0, u0, e0, EIv, p[K1])
@@ -196,16 +238,16 @@ def _evaluate(t, Y, M, W, out, full):
     return a
 
 
-@_jit
-def closed_loop_rhs(t, Y, M, W, out):
-    """dY/dt of the closed loop into ``out``; ``W`` from :func:`work_arrays`.
+@_inline
+def closed_loop_rhs(t, Y, iv, fv, w, out):
+    """dY/dt of the closed loop into ``out``; ``w`` from :func:`work_arrays`.
 
     Returns the joint acceleration used by the laws (rad/s^2).
     """
-    return _evaluate(t, Y, M, W, out, True)
+    return evaluate(t, Y, iv, fv, w, out)
 
 
-@_jit
+@_inline
 def all_finite(v):
     """True if every entry of ``v`` is finite."""
     for i in range(v.size):
@@ -215,17 +257,19 @@ def all_finite(v):
 
 
 @_jit
-def margins(Y, M, W, g):
+def margins(Y, iv, fv, w, g):
     """Relative barrier margins minus the barrier tolerance into ``g`` (3,), as ``ClosedLoop.margins``."""
-    nq = M.nq
-    p = M.par
-    meas = W[0]
-    csr_matvec(M.C_ptr, M.C_ind, M.C_val, M.C_T, M.C_R, Y, meas, False)
+    nq = iv[IV_NQ]
+    p = fv[iv[IV_FLOATS + 4]:]
+    B3s = fv[iv[IV_FLOATS + 1]:iv[IV_FLOATS + 1] + nq]
+    meas = w[:6 + 3 * nq]
+    zero(meas, meas.size)
+    csr_matvec(iv, fv, 2, Y, meas)
     g[0] = (p[B1] - abs(meas[0] - p[THD])) / p[B1] - p[TOL]
     g[1] = (p[B2] - abs(meas[1 + 2 * nq])) / p[B2] - p[TOL]
     m3 = 1.0
     for i in range(nq):
-        b = M.B3[i]
+        b = B3s[i]
         v = (b - abs(meas[1 + i])) / (b if b > 0.0 else 1.0)
         if i == 0 or v < m3:
             m3 = v
@@ -233,19 +277,20 @@ def margins(Y, M, W, g):
 
 
 @_jit
-def sample_signals(t, Y, M, meas, sv, u, dh, d):
+def sample_signals(t, Y, iv, fv, meas, sv, u, dh, d):
     """The laws' signals at samples (rows of ``Y``) into the output arrays, as :func:`closed_loop_rhs`
     computes them (bit-identical) without forming the state derivative.
 
     ``meas`` (n_t, 6 + 3 nq) sensor rows (layout of the module docstring), ``sv`` (n_t, 7) scalars
     as in :func:`work_arrays`, ``u``, ``dh``, ``d`` (n_t, nq).
     """
-    W = work_arrays(M)
+    w = work_arrays(iv)
+    W = _work(w, iv[IV_NQ])
     out = np.empty(0)
     for k in range(t.size):
-        _evaluate(t[k], Y[k], M, W, out, False)  # the laws only: no full plant product
-        meas[k] = W[0]
-        u[k] = W[2]
-        dh[k] = W[3]
-        d[k] = W[4]
-        sv[k] = W[5]
+        evaluate(t[k], Y[k], iv, fv, w, out)  # the laws only: no full plant product
+        copy(W[0], meas[k])
+        copy(W[2], u[k])
+        copy(W[3], dh[k])
+        copy(W[4], d[k])
+        copy(W[5], sv[k])

@@ -26,7 +26,7 @@ from ..closedloop import ClosedLoop
 from ..disturbances import paper_disturbances
 from . import _generated_paper as gen
 
-__all__ = ["CompiledModel", "Unsupported", "build_model", "PAR", "DIST_PAPER", "DIST_CONSTANT",
+__all__ = ["CompiledModel", "Unsupported", "build_model", "pack", "PAR", "DIST_PAPER", "DIST_CONSTANT",
            "DIST_CALLBACK", "COMPILED_CONTROLLERS"]
 
 #: Registry names of the controllers with generated kernels (:mod:`flexmodal.fast.codegen`).
@@ -53,7 +53,13 @@ class Unsupported(Exception):  # noqa: N818 (a reason, not an error)
 
 
 class CompiledModel(NamedTuple):
-    """Closed-loop data for the kernels (numba reads it as a tuple of scalars and arrays)."""
+    """Closed-loop data: the named parts, and the two arrays the kernels read (:func:`pack`).
+
+    ``iv`` (int64) holds the sizes, flags, the offsets of every part and the integer parts (CSR
+    pointers and indices, the dense columns' row ranges); ``fv`` (float) the float parts.  Two
+    arrays instead of a tuple of twenty keep numba's compile time down (each compiled function
+    handles its arguments' members).
+    """
 
     ns: int
     nq: int
@@ -80,6 +86,8 @@ class CompiledModel(NamedTuple):
     ff: np.ndarray
     ff_resp: np.ndarray
     par: np.ndarray
+    iv: np.ndarray
+    fv: np.ndarray
 
     @property
     def n_states(self) -> int:
@@ -203,7 +211,50 @@ def build_model(loop: ClosedLoop) -> CompiledModel:
     par = np.array([beam.EI, beam.I_h, beam.m, beam.rho, beam.L, c.theta_d, c.B1, c.B2, g.mu1, g.mu2,
                     g.mu3, g.mu4, g.mu5, g.mu6, g.k1, g.k2, g.k3, float(ffL), float(ff_slope),
                     sc.solver.barrier_tol, c0, cL, cd], dtype=float)
-    return CompiledModel(ns, nq, int(i_thdd), mode == "estimate", int(kind),
-                         *_csr(A), *_csr(B), *_csr(C), x, np.array(c.B3_nodes, dtype=float),
-                         np.array(np.broadcast_to(ff_u, x.shape), dtype=float),
-                         np.array(ff_resp, dtype=float), par)
+    parts = (ns, nq, int(i_thdd), mode == "estimate", int(kind), *_csr(A), *_csr(B), *_csr(C), x,
+             np.array(c.B3_nodes, dtype=float), np.array(np.broadcast_to(ff_u, x.shape), dtype=float),
+             np.array(ff_resp, dtype=float), par)
+    return CompiledModel(*parts, *pack(parts))
+
+
+#: Layout of the head of :attr:`CompiledModel.iv`: sizes and flags, then 8 entries per operator
+#: (A, B, C: rows, columns, then the offsets of ptr, ind, R in ``iv`` and of val, dense transpose in
+#: ``fv``, then 1 if dense), then the offsets of x, B3, ff, ff_resp, par in ``fv``.
+IV_NS, IV_NQ, IV_THDD, IV_EST, IV_DIST = range(5)
+IV_OPS = 5
+IV_FLOATS = IV_OPS + 3 * 8
+IV_HEAD = IV_FLOATS + 5
+
+
+def pack(parts) -> tuple[np.ndarray, np.ndarray]:
+    """(iv, fv) of the parts of a :class:`CompiledModel` (in its field order, without iv and fv)."""
+    head = np.zeros(IV_HEAD, dtype=np.int64)
+    head[:5] = [int(v) for v in parts[:5]]
+    ints, floats = [head], []
+    ni, nf = IV_HEAD, 0
+
+    def put_i(a):
+        nonlocal ni
+        ints.append(np.ascontiguousarray(a, dtype=np.int64).ravel())
+        ni += ints[-1].size
+        return ni - ints[-1].size
+
+    def put_f(a):
+        nonlocal nf
+        floats.append(np.ascontiguousarray(a, dtype=float).ravel())
+        nf += floats[-1].size
+        return nf - floats[-1].size
+
+    for k in range(3):
+        ptr, ind, val, MT, R = parts[5 + 5 * k:10 + 5 * k]
+        h = IV_OPS + 8 * k
+        head[h:h + 2] = ptr.size - 1, R.shape[0]
+        head[h + 2] = put_i(ptr)
+        head[h + 3] = put_i(ind)
+        head[h + 4] = put_i(R)
+        head[h + 5] = put_f(val)
+        head[h + 6] = put_f(MT)
+        head[h + 7] = 1 if MT.shape[0] > 0 else 0
+    for k, a in enumerate(parts[20:25]):
+        head[IV_FLOATS + k] = put_f(a)
+    return np.concatenate(ints), np.concatenate(floats)

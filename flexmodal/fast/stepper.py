@@ -24,10 +24,10 @@ import numba
 import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
-from .kernels import all_finite, closed_loop_rhs, margins, sample_signals, work_arrays
+from .kernels import all_finite, copy, evaluate, margins, work_arrays
 
-__all__ = ["run", "dop853", "rk4", "RUN_DOP853", "RUN_RK4", "RUN_SAMPLES", "DOP853_TABLES", "OK", "BARRIER",
-           "NON_FINITE", "FAILED", "NON_FINITE_AT_START"]
+__all__ = ["dop853", "rk4", "DOP853_TABLES", "OK", "BARRIER", "NON_FINITE", "FAILED",
+           "NON_FINITE_AT_START"]
 
 #: Status code in ``info[1]`` (no unit): the integration reached its final time.
 OK = 0
@@ -50,21 +50,23 @@ DOP853_TABLES = (np.ascontiguousarray(_dop.A[:_NS, :_NS]), np.ascontiguousarray(
                  np.ascontiguousarray(_dop.A[_NS + 1:]), np.ascontiguousarray(_dop.C[_NS + 1:]))
 
 _jit = numba.njit(cache=True, error_model="numpy")
+#: Small helpers: inlined into their callers at numba's IR level (see :mod:`flexmodal.fast.kernels`).
+_inline = numba.njit(cache=True, error_model="numpy", inline="always")
 
 
 @_jit
-def _fun(t, y, M, W, out, st, fail_y, ff):
+def _fun(t, y, iv, fv, w, out, st, fail_y, ff):
     """One closed-loop evaluation; counts it; on a non-finite result records (t, y), returns False."""
-    closed_loop_rhs(t, y, M, W, out)
+    evaluate(t, y, iv, fv, w, out)
     st[3] += 1
     if not all_finite(out):
         ff[1] = t
-        fail_y[:] = y
+        copy(y, fail_y)
         return False
     return True
 
 
-@_jit
+@_inline
 def _rms(v):
     s = 0.0
     for i in range(v.size):
@@ -72,7 +74,7 @@ def _rms(v):
     return math.sqrt(s) / math.sqrt(v.size)
 
 
-@_jit
+@_inline
 def _combine(K, c, s, out):
     """``out[j] = sum_{r < s} K[r, j] c[r]``, summed in r order for each j (as a scalar loop over r
     would), with the state index innermost so that the loop vectorises."""
@@ -86,22 +88,23 @@ def _combine(K, c, s, out):
             out[j] += row[j] * cr
 
 
-@_jit
+@_inline
 def _dense_dop(F, y_old, t_old, h, t, out):
     """DOP853's dense output at t (scipy's nested evaluation, highest coefficient first)."""
     x = (t - t_old) / h
     P = F.shape[0]
-    out[:] = 0.0
+    for j in range(out.size):
+        out[j] = 0.0
     for i in range(P):
-        out += F[P - 1 - i]
-        if i % 2 == 0:
-            out *= x
-        else:
-            out *= 1.0 - x
-    out += y_old
+        row = F[P - 1 - i]
+        c = x if i % 2 == 0 else 1.0 - x
+        for j in range(out.size):
+            out[j] = (out[j] + row[j]) * c
+    for j in range(out.size):
+        out[j] += y_old[j]
 
 
-@_jit
+@_inline
 def _dense_hermite(y0, y1, f0, f1, t0, h, t, out):
     """Cubic Hermite interpolant of :class:`flexmodal.integrate.RK4`."""
     s = (t - t0) / h
@@ -123,18 +126,18 @@ def _dense(kind, D, y_old, t0, h, t, out):
 
 
 @_jit
-def _monitor_at(kind, t, D, y_old, t0, h, M, W, g, tmp, i):
+def _monitor_at(kind, t, D, y_old, t0, h, iv, fv, w, g, tmp, i):
     _dense(kind, D, y_old, t0, h, t, tmp)
-    margins(tmp, M, W, g)
+    margins(tmp, iv, fv, w, g)
     return g[i]
 
 
 @_jit
-def _brent(kind, a, b, D, y_old, t0, h, M, W, g, tmp, i, xtol, rtol, maxiter):
+def _brent(kind, a, b, D, y_old, t0, h, iv, fv, w, g, tmp, i, xtol, rtol, maxiter):
     """Root of margin i on [a, b] by Brent's method (bracket assumed); -1.0 if no sign change."""
     xpre, xcur = a, b
-    fpre = _monitor_at(kind, xpre, D, y_old, t0, h, M, W, g, tmp, i)
-    fcur = _monitor_at(kind, xcur, D, y_old, t0, h, M, W, g, tmp, i)
+    fpre = _monitor_at(kind, xpre, D, y_old, t0, h, iv, fv, w, g, tmp, i)
+    fcur = _monitor_at(kind, xcur, D, y_old, t0, h, iv, fv, w, g, tmp, i)
     if fpre == 0.0:
         return xpre
     if fcur == 0.0:
@@ -171,25 +174,22 @@ def _brent(kind, a, b, D, y_old, t0, h, M, W, g, tmp, i, xtol, rtol, maxiter):
             xcur += scur
         else:
             xcur += delta if sbis > 0 else -delta
-        fcur = _monitor_at(kind, xcur, D, y_old, t0, h, M, W, g, tmp, i)
+        fcur = _monitor_at(kind, xcur, D, y_old, t0, h, iv, fv, w, g, tmp, i)
     return xcur
 
 
 @_jit
-def _after_step(kind, t_old, t1, D, y_old, h, y1, M, W, g, tmp, t_eval, k, out_t, out_Y, st, ff):
+def _after_step(kind, t_old, t1, D, y_old, h, y1, iv, fv, w, g, tmp, t_eval, k, out_t, out_Y, st, ff):
     """Monitor, locate a crossing, sample; returns the next t_eval index (st[0] samples, st[1] status)."""
-    margins(y1, M, W, g)
+    margins(y1, iv, fv, w, g)
     t_stop = -1.0
     hit = False
     for j in range(3):
         if g[j] <= 0.0:
             hit = True
     if hit:
-        i = 0
-        for j in range(1, 3):
-            if g[j] < g[i]:
-                i = j
-        t_stop = _brent(kind, t_old, t1, D, y_old, t_old, h, M, W, g, tmp, i, 1e-12,
+        i = np.argmin(g)  # not a literal: one compiled _brent
+        t_stop = _brent(kind, t_old, t1, D, y_old, t_old, h, iv, fv, w, g, tmp, i, 1e-12,
                         4.0 * np.finfo(np.float64).eps, 100)
         if t_stop < 0.0:
             t_stop = t1
@@ -213,15 +213,16 @@ def _after_step(kind, t_old, t1, D, y_old, h, y1, M, W, g, tmp, t_eval, k, out_t
 
 
 @_jit
-def dop853(M, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff, fail_y):
-    """Integrate the closed loop with DOP853 from 0 to ``t_final``, sampling at ``t_eval``.
+def dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff, fail_y):
+    """Integrate the closed loop of the packed model (``iv``, ``fv``: :func:`flexmodal.fast.model.pack`)
+    with DOP853 from 0 to ``t_final``, sampling at ``t_eval``.
 
     ``out_t``/``out_Y`` receive the samples (the first is t = 0); ``st`` (int64, 4) returns
     [samples, status, barrier index, nfev]; ``ff`` (float, 2) [barrier time, failure time];
     ``fail_y`` the state of a non-finite evaluation.
     """
     n = y0.size
-    W = work_arrays(M)
+    w = work_arrays(iv)
     g = np.empty(3)
     tmp = np.empty(n)
     ns_ = A.shape[0]
@@ -235,16 +236,17 @@ def dop853(M, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t
     F = np.empty((7, n))
     f = np.empty(n)
     acc = np.empty(n)
+    y_old = np.empty(n)
     st[0] = 1
     st[1] = OK
     st[3] = 0
     out_t[0] = 0.0
-    out_Y[0] = y0
+    copy(y0, out_Y[0])
     k = 1 if t_eval.size > 0 and t_eval[0] <= 0.0 else 0
     rtol = max(rtol, 100 * np.finfo(np.float64).eps)
     t = 0.0
     # first evaluation and the initial step (scipy's select_initial_step, order 7)
-    if not _fun(t, y, M, W, f, st, fail_y, ff):
+    if not _fun(t, y, iv, fv, w, f, st, fail_y, ff):
         st[1] = NON_FINITE_AT_START
         return
     for j in range(n):
@@ -259,7 +261,7 @@ def dop853(M, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t
     h0 = min(h0, t_final)
     for j in range(n):
         ytmp[j] = y[j] + h0 * f[j]
-    if not _fun(t + h0, ytmp, M, W, ynew, st, fail_y, ff):
+    if not _fun(t + h0, ytmp, iv, fv, w, ynew, st, fail_y, ff):
         st[1] = NON_FINITE_AT_START
         return
     for j in range(n):
@@ -290,18 +292,18 @@ def dop853(M, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t
                 t_new = t_final
             h = t_new - t
             h_abs = abs(h)
-            K[0] = f
+            copy(f, K[0])
             for s in range(1, ns_):
                 _combine(K, A[s], s, acc)
                 for j in range(n):
                     ytmp[j] = y[j] + acc[j] * h
-                if not _fun(t + C[s] * h, ytmp, M, W, K[s], st, fail_y, ff):
+                if not _fun(t + C[s] * h, ytmp, iv, fv, w, K[s], st, fail_y, ff):
                     st[1] = NON_FINITE
                     return
             _combine(K, B, ns_, acc)
             for j in range(n):
                 ynew[j] = y[j] + h * acc[j]
-            if not _fun(t + h, ynew, M, W, K[ns_], st, fail_y, ff):
+            if not _fun(t + h, ynew, iv, fv, w, K[ns_], st, fail_y, ff):
                 st[1] = NON_FINITE
                 return
             _combine(K, E5, ns_ + 1, e5)
@@ -334,10 +336,10 @@ def dop853(M, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t
                 h_abs *= max(0.2, 0.9 * err ** exponent)
                 rejected = True
         t_old = t
-        y_old = y.copy()
+        copy(y, y_old)
         t = t_new
-        y[:] = ynew
-        f[:] = K[ns_]
+        copy(ynew, y)
+        copy(K[ns_], f)
         if t - t_final >= 0:
             running = False
         # dense output: three extra stages
@@ -345,7 +347,7 @@ def dop853(M, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t
             _combine(K, AX[s - ns_ - 1], s, acc)
             for j in range(n):
                 ytmp[j] = y_old[j] + acc[j] * h
-            if not _fun(t_old + CX[s - ns_ - 1] * h, ytmp, M, W, K[s], st, fail_y, ff):
+            if not _fun(t_old + CX[s - ns_ - 1] * h, ytmp, iv, fv, w, K[s], st, fail_y, ff):
                 st[1] = NON_FINITE
                 return
         for j in range(n):
@@ -357,20 +359,20 @@ def dop853(M, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t
             _combine(K, D[q], 16, acc)
             for j in range(n):
                 F[3 + q, j] = h * acc[j]
-        k = _after_step(0, t_old, t, F, y_old, h, y, M, W, g, tmp, t_eval, k, out_t, out_Y, st, ff)
+        k = _after_step(0, t_old, t, F, y_old, h, y, iv, fv, w, g, tmp, t_eval, k, out_t, out_Y, st, ff)
         if st[1] == BARRIER:
             return
 
 
 @_jit
-def rk4(M, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y):
+def rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y):
     """Classical RK4 with fixed step ``dt`` (last step shortened), as :class:`flexmodal.integrate.RK4`.
 
     Arguments as :func:`dop853`; nfev counts 4 per step (the first evaluation is not counted).
     One evaluation site (rows of ``R``: k1, k2, k3, k4, f(t + h, y1)) keeps the compiled code small.
     """
     n = y0.size
-    W = work_arrays(M)
+    w = work_arrays(iv)
     g = np.empty(3)
     tmp = np.empty(n)
     y = y0.copy()
@@ -382,7 +384,7 @@ def rk4(M, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y):
     st[1] = OK
     st[3] = 0
     out_t[0] = 0.0
-    out_Y[0] = y0
+    copy(y0, out_Y[0])
     k = 1 if t_eval.size > 0 and t_eval[0] <= 0.0 else 0
     t = 0.0
     h = 0.0
@@ -395,7 +397,7 @@ def rk4(M, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y):
         for s in range(1 - first, 5):
             if s == 0:
                 tt = t
-                ytmp[:] = y
+                copy(y, ytmp)
             elif s < 3:
                 tt = t + h / 2
                 for j in range(n):
@@ -408,8 +410,8 @@ def rk4(M, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y):
                 tt = t + h
                 for j in range(n):
                     y1[j] = y[j] + h / 6 * (R[0, j] + 2 * R[1, j] + 2 * R[2, j] + R[3, j])
-                ytmp[:] = y1
-            if not _fun(tt, ytmp, M, W, R[s], st, fail_y, ff):
+                copy(y1, ytmp)
+            if not _fun(tt, ytmp, iv, fv, w, R[s], st, fail_y, ff):
                 st[1] = NON_FINITE_AT_START if s == 0 else NON_FINITE
                 st[3] = 4 * step
                 return
@@ -421,41 +423,14 @@ def rk4(M, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y):
         t = t + h
         step += 1
         st[3] = 4 * step
-        H[0] = y
-        H[1] = y1
-        H[2] = R[0]
-        H[3] = R[4]
-        k = _after_step(1, t_old, t, H, y, h, y1, M, W, g, tmp, t_eval, k, out_t, out_Y, st, ff)
+        copy(y, H[0])
+        copy(y1, H[1])
+        copy(R[0], H[2])
+        copy(R[4], H[3])
+        k = _after_step(1, t_old, t, H, y, h, y1, iv, fv, w, g, tmp, t_eval, k, out_t, out_Y, st, ff)
         if st[1] == BARRIER:
             return
-        y[:] = y1
-        R[0] = R[4]
+        copy(y1, y)
+        copy(R[4], R[0])
         if t >= t_final:
             return
-
-
-#: ``mode`` of :func:`run` (no unit): integrate with the adaptive :func:`dop853`.
-RUN_DOP853 = 0
-#: ``mode`` of :func:`run` (no unit): integrate with the fixed-step :func:`rk4` (step ``dt``, s).
-RUN_RK4 = 1
-#: ``mode`` of :func:`run` (no unit): no integration; evaluate the laws' signals at given samples.
-RUN_SAMPLES = 2
-
-
-@_jit
-def run(mode, M, y0, t_final, dt, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff,
-        fail_y, s_meas, s_sv, s_u, s_dh, s_d):
-    """The one compiled entry point: :func:`dop853`, :func:`rk4`, or (``RUN_SAMPLES``) the laws'
-    signals at the ``st[0]`` samples ``out_t``, ``out_Y`` into ``s_*`` (see
-    :func:`flexmodal.fast.kernels.sample_signals`).
-
-    numba optimises each entry point together with everything it calls, so one entry point
-    compiles (and loads from the cache) the closed-loop kernels once instead of three times.
-    """
-    if mode == RUN_DOP853:
-        dop853(M, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff, fail_y)
-    elif mode == RUN_RK4:
-        rk4(M, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y)
-    else:
-        n = st[0]
-        sample_signals(out_t[:n], out_Y[:n], M, s_meas, s_sv, s_u, s_dh, s_d)
