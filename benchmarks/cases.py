@@ -465,14 +465,18 @@ out = {"import_s": t_import, "numba": numba.__version__}
 for key, sc in (("dop853", paper_scenario(n_modes=4, t_final=0.01, solver=SolverSettings(method="DOP853"))),
                 ("rk4", paper_scenario(plant="fd", dx=0.1, t_final=0.001,
                                        solver=SolverSettings(method="rk4", dt=1e-4)))):
-    walls = []
+    walls, cpus = [], []
     for _ in range(2):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         r = simulate_fast(sc)
         walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
     assert r.meta["backend"] == "fast", r.meta
     out[key + "_first_s"], out[key + "_second_s"] = walls
+    out[key + "_first_cpu_s"], out[key + "_second_cpu_s"] = cpus
 out["first_call_overhead_s"] = sum(out[k + "_first_s"] - out[k + "_second_s"] for k in ("dop853", "rk4"))
+out["first_call_overhead_cpu_s"] = sum(out[k + "_first_cpu_s"] - out[k + "_second_cpu_s"]
+                                       for k in ("dop853", "rk4"))
 print(json.dumps(out))
 """
 
@@ -500,7 +504,8 @@ def compile_first_run(ctx: Context) -> dict[str, Any]:
         raise SkipCase("numba is not installed (pip install flexmodal[fast])")
     ctx.numba_cache_dir = tempfile.mkdtemp(prefix="flexmodal-numba-")
     wall, data = _compile_child(ctx.numba_cache_dir)
-    return {"wall_time_s": wall, "compile_s": data["first_call_overhead_s"], **data}
+    return {"wall_time_s": wall, "compile_s": data["first_call_overhead_s"],
+            "compile_cpu_s": data["first_call_overhead_cpu_s"], **data}
 
 
 def compile_cached_run(ctx: Context) -> dict[str, Any]:
@@ -513,7 +518,8 @@ def compile_cached_run(ctx: Context) -> dict[str, Any]:
     if ctx.numba_cache_dir is None:  # run alone: fill a cache first (untimed)
         compile_first_run(ctx)
     wall, data = _compile_child(ctx.numba_cache_dir)
-    return {"wall_time_s": wall, "load_s": data["first_call_overhead_s"], **data}
+    return {"wall_time_s": wall, "load_s": data["first_call_overhead_s"],
+            "load_cpu_s": data["first_call_overhead_cpu_s"], **data}
 
 
 # ---- the case list ---------------------------------------------------------------------------
@@ -521,12 +527,22 @@ _N8_TARGET = "<= 0.2 s with theta error <= 1e-6 rad; >= 30x faster than fd-paper
 _N8_LIMITS = (Limit("wall_time_s_median", "<=", 0.2), Limit("theta_error", "<=", 1e-6),
               Limit("speedup_vs_fd_paper", ">=", 30.0), Limit("theta_error_ratio_vs_fd_paper", "<", 1.0),
               Limit("w_tip_error_ratio_vs_fd_paper", "<", 1.0))
+#: Relative tolerance of ``modal-N8`` and its numpy twin (atol = rtol / 100): the loosest of 1e-8,
+#: 1e-6, 1e-5, 3e-5 whose theta error stays well inside the target's 1e-6 rad (measured 2.0e-7 rad;
+#: 3e-5 gives 1.7e-6).
+N8_RTOL = 1e-5
 #: Targets of the fast path (issue 14).
 _FAST_N8_TARGET = ("<= 20 ms with theta error <= 1e-6 rad; >= 5x faster than modal-N8-numpy (same method), "
                    "theta(t) of both within 1e-10 rad")
 _FAST_N8_LIMITS = (Limit("wall_time_s_median", "<=", 0.020), Limit("theta_error", "<=", 1e-6),
                    Limit("speedup_vs_modal_N8_numpy", ">=", 5.0),
                    Limit("theta_max_diff_vs_modal_N8_numpy", "<=", 1e-10))
+
+
+def _e(v: float) -> str:
+    """``1e-05`` -> ``1e-5`` (a power of ten as the case names write it)."""
+    mant, _, exp = f"{v:.0e}".partition("e")
+    return f"{mant}e{int(exp)}"
 
 
 def all_cases() -> list[Case]:
@@ -543,16 +559,20 @@ def all_cases() -> list[Case]:
     for n in (8, 16, 32):
         n8 = n == 8
         numpy_name = f"modal-N{n}-numpy"
-        cases.append(Case(numpy_name, simulation_run(_modal_scenario(n, None, "DOP853"), keep=numpy_name),
+        # N = 8 at rtol 1e-5 (atol 1e-7): theta error 2.0e-7 rad (<= 1e-6, the target's condition) with
+        # 1 916 evaluations instead of 6 704 at 1e-8 (1.1e-7 rad, the truncation floor); N = 16, 32 at 1e-8
+        rtol = N8_RTOL if n8 else None
+        tol_text = f"rtol {_e(N8_RTOL)} atol {_e(N8_RTOL * 1e-2)}" if n8 else "rtol 1e-8 atol 1e-10"
+        cases.append(Case(numpy_name, simulation_run(_modal_scenario(n, rtol, "DOP853"), keep=numpy_name),
                           3, 3 if n8 else 0,
-                          f"paper scenario 20 s, modal N={n}, numpy path, DOP853 rtol 1e-8 atol 1e-10",
+                          f"paper scenario 20 s, modal N={n}, numpy path, DOP853 {tol_text}",
                           needs_reference=True))
         target = _FAST_N8_TARGET if n8 else ("<= 60 ms" if n == 32 else None)
         limits = _FAST_N8_LIMITS if n8 else ((Limit("wall_time_s_median", "<=", 0.060),) if n == 32 else ())
         cases.append(Case(case_name("modal", n_modes=n),
-                          simulation_run(_modal_scenario(n, None, "DOP853"), "fast", against=numpy_name),
+                          simulation_run(_modal_scenario(n, rtol, "DOP853"), "fast", against=numpy_name),
                           5, 5 if n8 else 0,
-                          f"paper scenario 20 s, modal N={n}, fast path (compiled DOP853, rtol 1e-8)",
+                          f"paper scenario 20 s, modal N={n}, fast path (compiled DOP853, {tol_text})",
                           target=target, limits=limits, compare_to=numpy_name, needs_reference=True))
         if n8:
             cases.append(Case("modal-N8-lsoda", simulation_run(_modal_scenario(8, None)), 5, 3,
@@ -564,11 +584,13 @@ def all_cases() -> list[Case]:
                               "paper scenario 20 s, modal N=8, numpy path, LSODA rtol 1e-6 atol 1e-8",
                               target=_N8_TARGET, limits=_N8_LIMITS, compare_to="fd-paper",
                               needs_reference=True))
-            cases.append(Case("modal-N8-fast-rtol1e-6",
-                              simulation_run(_modal_scenario(8, 1e-6, "DOP853"), "fast"), 5, 3,
-                              "paper scenario 20 s, modal N=8, fast path, DOP853 rtol 1e-6 atol 1e-8",
-                              target="<= 20 ms with theta error <= 1e-6 rad",
-                              limits=_FAST_N8_LIMITS[:2], needs_reference=True))
+            for r, quick in ((1e-6, 3), (1e-8, 0)):
+                cases.append(Case(f"modal-N8-fast-rtol{_e(r)}",
+                                  simulation_run(_modal_scenario(8, r, "DOP853"), "fast"), 5, quick,
+                                  f"paper scenario 20 s, modal N=8, fast path, DOP853 rtol {_e(r)} "
+                                  f"atol {_e(r * 1e-2)}",
+                                  target="<= 20 ms with theta error <= 1e-6 rad",
+                                  limits=_FAST_N8_LIMITS[:2], needs_reference=True))
     cases += [
         Case(case_name("fd", label="paper"),
              simulation_run(_fd_scenario(0.1, method="rk4", dt=1e-4), keep="fd-paper"), 2, 1,

@@ -109,25 +109,22 @@ def simulate_fast(scenario: Scenario, plant=None, progress=None) -> SimulationRe
     method = FAST_METHODS[s.method]
     if M.dist_kind == DIST_CALLBACK:
         kernels.set_callback(scenario.disturbances)
-    try:  # one compiled entry point per method: a run compiles (or loads) only what it uses
+    samples = _sample_arrays(M, out_t.size)
+    try:  # one compiled entry point per method (integration + the signals at the samples)
         if method == "rk4":
             stepper.rk4(M.iv, M.fv, Y0, float(scenario.t_final), float(s.dt), t_eval, out_t, out_Y, st, ff,
-                        fail_y)
+                        fail_y, *samples)
         else:
             stepper.dop853(M.iv, M.fv, Y0, float(scenario.t_final), t_eval, float(s.rtol), float(s.atol),
-                           *stepper.DOP853_TABLES, out_t, out_Y, st, ff, fail_y)
+                           *stepper.DOP853_TABLES, out_t, out_Y, st, ff, fail_y, *samples)
     finally:
         kernels.set_callback(None)
     out = _outcome(loop, st, ff, fail_y, out_t, out_Y)
     wall = time.perf_counter() - t_start
     if progress is not None:
         progress(float(out.t[-1]))
-    if M.dist_kind == DIST_CALLBACK:
-        kernels.set_callback(scenario.disturbances)
-    try:
-        result = finish(loop, out, wall, _CompiledSamples(loop, M))
-    finally:
-        kernels.set_callback(None)
+    n = out.t.size
+    result = finish(loop, out, wall, _CompiledSamples(loop, M, out.t, tuple(a[:n] for a in samples)))
     result.meta["backend"] = "fast"
     result.meta["fast"] = {"method": method, "requested_method": s.method,
                            "disturbances": ("paper", "constant", "python callback")[M.dist_kind]}
@@ -160,15 +157,24 @@ def _outcome(loop: ClosedLoop, st, ff, fail_y, out_t, out_Y) -> IntegrationOutco
     return IntegrationOutcome(out_t[:n].copy(), out_Y[:n].copy(), status, event, message, nfev)
 
 
+def _sample_arrays(model, n: int) -> tuple[np.ndarray, ...]:
+    """Arrays for the laws' signals at up to ``n`` samples: (sensors, scalars, u, d_hat, d)."""
+    nq = model.nq
+    return (np.empty((n, 6 + 3 * nq)), np.empty((n, 7)), np.empty((n, nq)), np.empty((n, nq)),
+            np.empty((n, nq)))
+
+
 class _CompiledSamples:
     """The closed loop as :func:`flexmodal.simulate.collect` reads it, with ``evaluate_many`` compiled.
 
     The laws' signals at the samples come from :func:`flexmodal.fast.kernels.sample_signals` (the
-    same kernels as the integration) instead of the numpy laws; everything else is the loop's.
+    same kernels as the integration, run by the stepper at the end of its run: ``t`` and
+    ``signals``) instead of the numpy laws; everything else is the loop's.
     """
 
-    def __init__(self, loop: ClosedLoop, model) -> None:
+    def __init__(self, loop: ClosedLoop, model, t=None, signals=None) -> None:
         self.loop, self.model = loop, model
+        self._t, self._signals = t, signals
         self.scenario, self.plant, self.controller = loop.scenario, loop.plant, loop.controller
         self.x, self.weights, self.ns, self.nq = loop.x, loop.weights, loop.ns, loop.nq
         self.state_index = loop.state_index
@@ -177,15 +183,23 @@ class _CompiledSamples:
         """:meth:`ClosedLoop.evaluate_many` from the kernels (the paper controller's readings, estimates)."""
         from ..controllers.paper import Estimates
         from ..measurements import Measurements
+        from . import kernels
         from .kernels import sample_signals
+        from .model import DIST_CALLBACK
 
         M = self.model
-        nt, nq = t.size, M.nq
-        meas = np.empty((nt, 6 + 3 * nq))
-        sv = np.empty((nt, 7))
-        u, dh, d = np.empty((nt, nq)), np.empty((nt, nq)), np.empty((nt, nq))
-        tt, YY = np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(Y, dtype=float)
-        sample_signals(tt, YY, M.iv, M.fv, meas, sv, u, dh, d)
+        nq = M.nq
+        if self._t is not None and t is self._t:  # the samples of the run: computed by its stepper
+            meas, sv, u, dh, d = self._signals
+        else:
+            meas, sv, u, dh, d = _sample_arrays(M, t.size)
+            tt, YY = np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(Y, dtype=float)
+            if M.dist_kind == DIST_CALLBACK:
+                kernels.set_callback(self.scenario.disturbances)
+            try:
+                sample_signals(tt, YY, M.iv, M.fv, meas, sv, u, dh, d)
+            finally:
+                kernels.set_callback(None)
         col = [meas[:, [k]] for k in (0, 4 + 2 * nq)] + [sv[:, [k]] for k in range(7)]
         theta, theta_dot, u0, uL, d0, dL, d0h, dLh, a = col
         w_L, w_xx_0, w_xxx_L, w_t_L = (meas[:, [k]] for k in (1 + 2 * nq, 2 + 2 * nq, 3 + 2 * nq, 5 + 3 * nq))

@@ -276,13 +276,14 @@ def margins(Y, iv, fv, w, g):
     g[2] = m3 - p[TOL]
 
 
-@_jit
+@_inline
 def sample_signals(t, Y, iv, fv, meas, sv, u, dh, d):
     """The laws' signals at samples (rows of ``Y``) into the output arrays, as :func:`closed_loop_rhs`
     computes them (bit-identical) without forming the state derivative.
 
     ``meas`` (n_t, 6 + 3 nq) sensor rows (layout of the module docstring), ``sv`` (n_t, 7) scalars
-    as in :func:`work_arrays`, ``u``, ``dh``, ``d`` (n_t, nq).
+    as in :func:`work_parts`, ``u``, ``dh``, ``d`` (n_t, nq).  The steppers call it at the end of
+    their run (inlined: no compiled function of its own); called from Python it compiles alone.
     """
     w = work_arrays(iv)
     W = _work(w, iv[IV_NQ])

@@ -24,7 +24,7 @@ import numba
 import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
-from .kernels import all_finite, copy, evaluate, margins, work_arrays
+from .kernels import all_finite, copy, evaluate, margins, sample_signals, work_arrays
 
 __all__ = ["dop853", "rk4", "DOP853_TABLES", "OK", "BARRIER", "NON_FINITE", "FAILED",
            "NON_FINITE_AT_START"]
@@ -213,7 +213,24 @@ def _after_step(kind, t_old, t1, D, y_old, h, y1, iv, fv, w, g, tmp, t_eval, k, 
 
 
 @_jit
-def dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff, fail_y):
+def dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff, fail_y,
+           s_meas, s_sv, s_u, s_dh, s_d):
+    """:func:`_dop853`, then the laws' signals at its samples into ``s_*`` (rows as ``out_Y``; see
+    :func:`flexmodal.fast.kernels.sample_signals`): one compiled entry point per method."""
+    _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff, fail_y)
+    _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d)
+
+
+@_inline
+def _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d):
+    if st[1] != NON_FINITE_AT_START:
+        n = st[0]
+        sample_signals(out_t[:n], out_Y[:n], iv, fv, s_meas, s_sv, s_u, s_dh, s_d)
+
+
+@_inline
+def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff,
+            fail_y):
     """Integrate the closed loop of the packed model (``iv``, ``fv``: :func:`flexmodal.fast.model.pack`)
     with DOP853 from 0 to ``t_final``, sampling at ``t_eval``.
 
@@ -365,7 +382,14 @@ def dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, 
 
 
 @_jit
-def rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y):
+def rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y, s_meas, s_sv, s_u, s_dh, s_d):
+    """:func:`_rk4`, then the laws' signals at its samples (as :func:`dop853`)."""
+    _rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y)
+    _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d)
+
+
+@_inline
+def _rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y):
     """Classical RK4 with fixed step ``dt`` (last step shortened), as :class:`flexmodal.integrate.RK4`.
 
     Arguments as :func:`dop853`; nfev counts 4 per step (the first evaluation is not counted).
