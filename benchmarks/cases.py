@@ -527,10 +527,12 @@ _N8_TARGET = "<= 0.2 s with theta error <= 1e-6 rad; >= 30x faster than fd-paper
 _N8_LIMITS = (Limit("wall_time_s_median", "<=", 0.2), Limit("theta_error", "<=", 1e-6),
               Limit("speedup_vs_fd_paper", ">=", 30.0), Limit("theta_error_ratio_vs_fd_paper", "<", 1.0),
               Limit("w_tip_error_ratio_vs_fd_paper", "<", 1.0))
-#: Relative tolerance of ``modal-N8`` and its numpy twin (atol = rtol / 100): the loosest of 1e-8,
-#: 1e-6, 1e-5, 3e-5 whose theta error stays well inside the target's 1e-6 rad (measured 2.0e-7 rad;
-#: 3e-5 gives 1.7e-6).
-N8_RTOL = 1e-5
+#: Relative tolerance of ``modal-N8`` and its numpy twin (atol = rtol / 100).  At 1e-6 the theta error
+#: is the N = 8 truncation floor (1.1e-7 rad, as at 1e-8) with 3 122 evaluations instead of 6 704, and
+#: both paths take the same steps (theta within 2e-14 rad).  1e-5 would do for the error (2.0e-7 rad,
+#: 1 916 evaluations) but there one borderline step decision differs between the paths (1 916 against
+#: 1 943 evaluations, theta 1.4e-7 rad apart), which breaks the 1e-10 comparison.
+N8_RTOL = 1e-6
 #: Targets of the fast path (issue 14).
 _FAST_N8_TARGET = ("<= 20 ms with theta error <= 1e-6 rad; >= 5x faster than modal-N8-numpy (same method), "
                    "theta(t) of both within 1e-10 rad")
@@ -559,8 +561,7 @@ def all_cases() -> list[Case]:
     for n in (8, 16, 32):
         n8 = n == 8
         numpy_name = f"modal-N{n}-numpy"
-        # N = 8 at rtol 1e-5 (atol 1e-7): theta error 2.0e-7 rad (<= 1e-6, the target's condition) with
-        # 1 916 evaluations instead of 6 704 at 1e-8 (1.1e-7 rad, the truncation floor); N = 16, 32 at 1e-8
+        # N = 8 at N8_RTOL (theta error at its truncation floor, see there); N = 16, 32 at rtol 1e-8
         rtol = N8_RTOL if n8 else None
         tol_text = f"rtol {_e(N8_RTOL)} atol {_e(N8_RTOL * 1e-2)}" if n8 else "rtol 1e-8 atol 1e-10"
         cases.append(Case(numpy_name, simulation_run(_modal_scenario(n, rtol, "DOP853"), keep=numpy_name),
@@ -584,7 +585,7 @@ def all_cases() -> list[Case]:
                               "paper scenario 20 s, modal N=8, numpy path, LSODA rtol 1e-6 atol 1e-8",
                               target=_N8_TARGET, limits=_N8_LIMITS, compare_to="fd-paper",
                               needs_reference=True))
-            for r, quick in ((1e-6, 3), (1e-8, 0)):
+            for r, quick in ((1e-5, 3), (1e-8, 0)):
                 cases.append(Case(f"modal-N8-fast-rtol{_e(r)}",
                                   simulation_run(_modal_scenario(8, r, "DOP853"), "fast"), 5, quick,
                                   f"paper scenario 20 s, modal N=8, fast path, DOP853 rtol {_e(r)} "

@@ -3,7 +3,9 @@
 ``python -m flexmodal.benchmarks.work_precision`` runs both studies (about 4 minutes on 2 cores), saves
 the data to ``benchmarks/results/work_precision.json`` and ``benchmarks/results/scaling.json``
 and draws ``docs/performance_work_precision.png`` and ``docs/performance_scaling.png``;
-``--replot`` only redraws the figures from the saved data.
+``--replot`` only redraws the figures from the saved data.  ``--backend fast --only work-precision``
+runs the work-precision points on the compiled path (:mod:`flexmodal.fast`) into
+``benchmarks/results/work_precision_fast.json`` (about 1 minute); the figure then shows both paths.
 
 Work precision
     Error in theta(t) and w(L, t) (max over the 2001 samples of the 20 s run) against the
@@ -57,7 +59,8 @@ def _scenario(t_final: float, plant: str = "modal", *, n_modes: int = 8, dx: flo
     return paper_scenario(plant=plant, n_modes=n_modes, dx=dx, t_final=t_final, solver=solver)
 
 
-def measure(scenario, ctx: Context, *, max_repeats: int = 3, cheap_s: float = 2.0) -> dict[str, Any]:
+def measure(scenario, ctx: Context, *, max_repeats: int = 3, cheap_s: float = 2.0,
+            backend: str = "numpy") -> dict[str, Any]:
     """Time ``simulate(scenario)`` (cold modes cache) and measure its errors against the reference.
 
     Parameters
@@ -69,6 +72,8 @@ def measure(scenario, ctx: Context, *, max_repeats: int = 3, cheap_s: float = 2.
         Repeats when a run is cheaper than ``cheap_s`` seconds (otherwise one run).
     cheap_s : float
         Threshold, s.
+    backend : str
+        ``"numpy"`` or ``"fast"`` (:func:`flexmodal.simulate.simulate`'s ``backend``).
 
     Returns
     -------
@@ -84,7 +89,7 @@ def measure(scenario, ctx: Context, *, max_repeats: int = 3, cheap_s: float = 2.
     result = None
     while len(walls) < (max_repeats if not walls or walls[0] < cheap_s else 1):
         clamped_modes.cache_clear()
-        wall, result = time_call(lambda: simulate(scenario))
+        wall, result = time_call(lambda: simulate(scenario, backend=backend))
         walls.append(wall)
         integ.append(float(result.meta["wall_time_s"]))
     return {"wall_time_s": min(walls), "integration_time_s": min(integ), "nfev": int(result.meta["nfev"]),
@@ -92,19 +97,19 @@ def measure(scenario, ctx: Context, *, max_repeats: int = 3, cheap_s: float = 2.
 
 
 def _run_points(points: Sequence[tuple[dict[str, Any], Callable[[], Any]]], ctx: Context,
-                label: str, quiet: bool) -> list[dict[str, Any]]:
+                label: str, quiet: bool, backend: str = "numpy") -> list[dict[str, Any]]:
     from flexmodal.progress import Progress
 
     out = []
     with Progress(len(points), label, quiet=quiet) as prog:
         for meta, make in points:
-            out.append({**meta, **measure(make(), ctx)})
+            out.append({**meta, "backend": backend, **measure(make(), ctx, backend=backend)})
             prog.step(" ".join(f"{k}={v}" for k, v in meta.items()))
     return out
 
 
 def work_precision_study(ctx: Context | None = None, *, t_final: float = 20.0, quiet: bool = False,
-                         quick: bool = False) -> dict[str, Any]:
+                         quick: bool = False, backend: str = "numpy") -> dict[str, Any]:
     """Run the work-precision study (see the module docstring); JSON-ready data.
 
     Parameters
@@ -117,9 +122,17 @@ def work_precision_study(ctx: Context | None = None, *, t_final: float = 20.0, q
         No progress lines.
     quick : bool
         A small subset (for trying the code): N = 4, 8; rtol 1e-6, 1e-8; no RK4 points.
+    backend : str
+        ``"numpy"`` or ``"fast"`` (then without the reference checks, which are the numpy study's:
+        the kernels are compiled, or loaded from the cache, by a short untimed run first).
     """
     ctx = ctx if ctx is not None else Context(t_final=t_final)
     ctx.reference()
+    if backend == "fast":
+        from flexmodal.simulate import simulate
+
+        for warm in (_scenario(0.01), _scenario(0.001, "fd", method="rk4", dt=1e-4)):
+            simulate(warm, backend="fast")
     ns, rtols = ((4, 8), (1e-6, 1e-8)) if quick else (MODAL_NS, MODAL_RTOLS)
     points: list[tuple[dict[str, Any], Callable[[], Any]]] = []
     for n in ns:
@@ -133,13 +146,13 @@ def work_precision_study(ctx: Context | None = None, *, t_final: float = 20.0, q
     for dx, dt in () if quick else RK4_POINTS:
         points.append(({"family": "fd-rk4", "dx": dx, "dt": dt},
                        lambda dx=dx, dt=dt: _scenario(t_final, "fd", dx=dx, method="rk4", dt=dt)))
-    checks = [] if quick else [
+    checks = [] if quick or backend == "fast" else [
         ({"family": "reference-check", "N": 48, "rtol": 1e-10},
          lambda: _scenario(t_final, n_modes=48, rtol=1e-10)),
         ({"family": "reference-check", "N": 64, "rtol": 1e-12},
          lambda: _scenario(t_final, n_modes=64, rtol=1e-12)),
     ]
-    rows = _run_points(points + checks, ctx, "work-precision", quiet)
+    rows = _run_points(points + checks, ctx, f"work-precision ({backend})", quiet, backend)
     return {"reference": ctx.reference_record, "t_final": t_final, "machine": machine_info(),
             "points": [r for r in rows if r["family"] != "reference-check"],
             "reference_checks": [r for r in rows if r["family"] == "reference-check"]}
@@ -171,44 +184,65 @@ def _axes_pair(title: str):
 
 
 def plot_work_precision(data: dict[str, Any],
-                        path: str | Path = DOCS / "performance_work_precision.png") -> Path:
-    """Error in theta and w(L) versus wall time (log-log), one line per N / dx, from saved study data."""
+                        path: str | Path = DOCS / "performance_work_precision.png",
+                        fast: dict[str, Any] | None = None) -> Path:
+    """Error in theta and w(L) versus wall time (log-log), one line per N / dx, from saved study data.
+
+    ``data`` is the numpy path's study; ``fast`` (optional) the compiled path's, drawn with the same
+    colours, solid lines and filled markers (the numpy path's then dashed, hollow markers).
+    """
     plt, fig, axes = _axes_pair("Paper scenario (20 s): error against the N=64, rtol 1e-10 reference "
                                 "vs wall time of simulate()")
-    pts = [p for p in data["points"] if p.get("theta_error") is not None]
-    series: dict[tuple[str, object], list[dict[str, Any]]] = {}
-    for p in pts:
-        key = (p["family"], p["N"] if p["family"] == "modal" else p["dx"])
-        series.setdefault(key, []).append(p)
-    styles = {"modal": ("o-", "Blues"), "fd-dop853": ("s--", "Oranges"), "fd-rk4": ("^:", "Greens")}
-    keys = sorted(series, key=lambda k: (k[0], float(k[1])))
-    for (fam, v) in keys:
-        rows = sorted(series[(fam, v)], key=lambda r: r["wall_time_s"])
-        marker, cmap = styles[fam]
-        same = [k for k in keys if k[0] == fam]
-        shade = 0.45 + 0.55 * same.index((fam, v)) / max(1, len(same) - 1)
-        if fam != "modal":  # finer grid = darker
-            shade = 1.45 - shade
-        color = plt.get_cmap(cmap)(shade)
-        dts = ", ".join(f"{r['dt']:g}" for r in rows) if fam == "fd-rk4" else ""
-        label = {"modal": f"modal N={v} (rtol 1e-4..1e-10)",
-                 "fd-dop853": f"FD dx={v} DOP853 (rtol 1e-6, 1e-8)",
-                 "fd-rk4": f"FD dx={v} RK4 (dt {dts})"}[fam]
+    styles = {"modal": ("o", "Blues"), "fd-dop853": ("s", "Oranges"), "fd-rk4": ("^", "Greens")}
+    both = fast is not None
+    for study, name in ((data, "numpy"), (fast, "fast")):
+        if study is None:
+            continue
+        pts = [p for p in study["points"] if p.get("theta_error") is not None]
+        series: dict[tuple[str, object], list[dict[str, Any]]] = {}
+        for p in pts:
+            key = (p["family"], p["N"] if p["family"] == "modal" else p["dx"])
+            series.setdefault(key, []).append(p)
+        keys = sorted(series, key=lambda k: (k[0], float(k[1])))
+        for (fam, v) in keys:
+            rows = sorted(series[(fam, v)], key=lambda r: r["wall_time_s"])
+            marker, cmap = styles[fam]
+            same = [k for k in keys if k[0] == fam]
+            shade = 0.45 + 0.55 * same.index((fam, v)) / max(1, len(same) - 1)
+            if fam != "modal":  # finer grid = darker
+                shade = 1.45 - shade
+            color = plt.get_cmap(cmap)(shade)
+            dts = ", ".join(f"{r['dt']:g}" for r in rows) if fam == "fd-rk4" else ""
+            label = {"modal": f"modal N={v} (rtol 1e-4..1e-10)",
+                     "fd-dop853": f"FD dx={v} DOP853 (rtol 1e-6, 1e-8)",
+                     "fd-rk4": f"FD dx={v} RK4 (dt {dts})"}[fam]
+            if both:
+                label = f"{name}: {label}"
+            numpy_style = name == "numpy" and both
+            line = ":" if fam == "fd-rk4" else ("--" if fam != "modal" or numpy_style else "-")
+            if both:
+                line = "--" if name == "numpy" else "-"
+            for ax, err in zip(axes, ("theta_error", "w_tip_error"), strict=True):
+                ax.loglog([r["wall_time_s"] for r in rows], [max(r[err], 1e-16) for r in rows], marker + line,
+                          color=color, label=label, mfc="none" if numpy_style else color,
+                          lw=0.9 if numpy_style else 1.4, alpha=0.75 if numpy_style else 1.0)
+        paper = [p for p in pts if p["family"] == "fd-rk4" and p["dx"] == 0.1 and p["dt"] == 1e-4]
         for ax, err in zip(axes, ("theta_error", "w_tip_error"), strict=True):
-            ax.loglog([r["wall_time_s"] for r in rows], [max(r[err], 1e-16) for r in rows], marker,
-                      color=color, label=label)
-    paper = [p for p in pts if p["family"] == "fd-rk4" and p["dx"] == 0.1 and p["dt"] == 1e-4]
+            for p in paper:
+                ax.annotate(f"FD paper setting ({name})\n(dx 0.1, dt 1e-4, RK4)" if both else
+                            "FD paper setting\n(dx 0.1, dt 1e-4, RK4)", (p["wall_time_s"], p[err]),
+                            textcoords="offset points", xytext=(-120, 10), fontsize=8,
+                            arrowprops={"arrowstyle": "->", "lw": 0.6})
     for ax, err, unit in zip(axes, ("theta_error", "w_tip_error"), ("rad", "m"), strict=True):
-        for p in paper:
-            ax.annotate("FD paper setting\n(dx 0.1, dt 1e-4, RK4)", (p["wall_time_s"], p[err]),
-                        textcoords="offset points", xytext=(-120, 10), fontsize=8,
-                        arrowprops={"arrowstyle": "->", "lw": 0.6})
         ax.set_xlabel("wall time of simulate(), s")
         ax.set_ylabel(f"max |{'theta' if err == 'theta_error' else 'w(L)'} - reference|, {unit}")
         ax.grid(True, which="both", alpha=0.3)
     axes[0].axvline(0.2, color="k", lw=0.8, ls="--")
     axes[0].axhline(1e-6, color="k", lw=0.8, ls="--")
     axes[0].text(0.21, 1.5e-6, "target: 0.2 s, 1e-6 rad", fontsize=8)
+    if both:
+        axes[0].axvline(0.02, color="k", lw=0.8, ls="-.")
+        axes[0].text(0.021, 4e-6, "fast-path target: 20 ms", fontsize=8)
     checks = data.get("reference_checks", [])
     floor = max((c["theta_error"] for c in checks if c.get("theta_error")), default=None)
     if floor:
@@ -221,8 +255,11 @@ def plot_work_precision(data: dict[str, Any],
         axes[1].text(axes[1].get_xlim()[0] * 1.1, floor_w * 1.1, "N=48 vs N=64 (reference accuracy ~ this)",
                      fontsize=8, color="0.4")
     handles, labels = axes[1].get_legend_handles_labels()
+    title = "along a line: tolerance (modal, FD DOP853) or dt (FD RK4)"
+    if both:
+        title += "; dashed, hollow: numpy path; solid, filled: compiled fast path"
     fig.legend(handles, labels, loc="outside lower center", ncol=4, fontsize=7,
-               title="along a line: tolerance (modal, FD DOP853) or dt (FD RK4)", title_fontsize=7)
+               title=title, title_fontsize=7)
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -276,24 +313,29 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--only", choices=("work-precision", "scaling"), default=None, help="run one study")
     parser.add_argument("--quick", action="store_true", help="small work-precision subset; N <= 8 scaling")
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    parser.add_argument("--backend", choices=("numpy", "fast"), default="numpy",
+                        help="path of the work-precision points (fast: into work_precision_fast.json)")
     parser.add_argument("--results", type=Path, default=RESULTS, help="data folder")
     parser.add_argument("--docs", type=Path, default=DOCS, help="figure folder")
     args = parser.parse_args(argv)
     wp_file, sc_file = args.results / "work_precision.json", args.results / "scaling.json"
+    wp_fast = args.results / "work_precision_fast.json"
     if not args.replot:
         args.results.mkdir(parents=True, exist_ok=True)
         ctx = Context(dict(REFERENCE))
         if args.only in (None, "work-precision"):
-            data = work_precision_study(ctx, quiet=args.quiet, quick=args.quick)
-            wp_file.write_text(json.dumps(data, indent=1, allow_nan=False) + "\n")
-        if args.only in (None, "scaling"):
+            data = work_precision_study(ctx, quiet=args.quiet, quick=args.quick, backend=args.backend)
+            (wp_fast if args.backend == "fast" else wp_file).write_text(
+                json.dumps(data, indent=1, allow_nan=False) + "\n")
+        if args.only in (None, "scaling") and args.backend == "numpy":
             ns = (2, 4, 8) if args.quick else SCALING_NS
             data = scaling_study(ctx, quiet=args.quiet, ns=ns)
             sc_file.write_text(json.dumps(data, indent=1, allow_nan=False) + "\n")
     written = []
     if wp_file.exists():
+        fast = json.loads(wp_fast.read_text()) if wp_fast.exists() else None
         written.append(plot_work_precision(json.loads(wp_file.read_text()),
-                                           args.docs / "performance_work_precision.png"))
+                                           args.docs / "performance_work_precision.png", fast=fast))
     if sc_file.exists():
         written.append(plot_scaling(json.loads(sc_file.read_text()), args.docs / "performance_scaling.png"))
     print("written: " + ", ".join(str(p) for p in written))

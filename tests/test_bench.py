@@ -263,6 +263,8 @@ def test_figures_from_fake_data(tmp_path):
           "reference_checks": [{"family": "reference-check", "N": 48, "rtol": 1e-10, **pt}]}
     sc = {"points": [{"N": n, "rtol": r, **pt, "us_per_rhs": 50.0} for n in (2, 4) for r in (1e-6, 1e-8)]}
     # a real figure, not an empty file: PNG signature and more than a blank canvas (measured > 20 kB)
-    for path in (plot_work_precision(wp, tmp_path / "wp.png"), plot_scaling(sc, tmp_path / "sc.png")):
+    fast = {"points": [{**p, "backend": "fast", "wall_time_s": p["wall_time_s"] / 10} for p in wp["points"]]}
+    for path in (plot_work_precision(wp, tmp_path / "wp.png"), plot_scaling(sc, tmp_path / "sc.png"),
+                 plot_work_precision(wp, tmp_path / "wp2.png", fast=fast)):
         data = path.read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000, path.name
