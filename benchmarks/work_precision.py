@@ -231,7 +231,8 @@ def plot_work_precision(data: dict[str, Any],
             for p in paper:
                 ax.annotate(f"FD paper setting ({name})\n(dx 0.1, dt 1e-4, RK4)" if both else
                             "FD paper setting\n(dx 0.1, dt 1e-4, RK4)", (p["wall_time_s"], p[err]),
-                            textcoords="offset points", xytext=(-120, 10), fontsize=8,
+                            textcoords="offset points", xytext=(-120, 30 if name == "fast" and both else 10),
+                            fontsize=8,
                             arrowprops={"arrowstyle": "->", "lw": 0.6})
     for ax, err, unit in zip(axes, ("theta_error", "w_tip_error"), ("rad", "m"), strict=True):
         ax.set_xlabel("wall time of simulate(), s")
@@ -258,7 +259,7 @@ def plot_work_precision(data: dict[str, Any],
     title = "along a line: tolerance (modal, FD DOP853) or dt (FD RK4)"
     if both:
         title += "; dashed, hollow: numpy path; solid, filled: compiled fast path"
-    fig.legend(handles, labels, loc="outside lower center", ncol=4, fontsize=7,
+    fig.legend(handles, labels, loc="outside lower center", ncol=3 if both else 4, fontsize=7,
                title=title, title_fontsize=7)
 
     path = Path(path)
