@@ -114,11 +114,11 @@ def _csr(M: np.ndarray) -> tuple[np.ndarray, ...]:
     c = sp.csr_array(M)
     c.sort_indices()
     dense = np.ascontiguousarray(M.T, dtype=float) if c.nnz >= DENSE_FILL * M.size else np.zeros((0, 0))
-    rows = np.zeros((M.shape[1], 2), dtype=np.int64)
-    for j in range(M.shape[1]):
-        nz = np.flatnonzero(M[:, j])
-        if nz.size:
-            rows[j] = nz[0], nz[-1] + 1
+    nz = M != 0
+    any_nz = nz.any(axis=0)
+    rows = np.zeros((M.shape[1], 2), dtype=np.int64)  # all-zero columns keep [0, 0)
+    rows[any_nz, 0] = np.argmax(nz, axis=0)[any_nz]
+    rows[any_nz, 1] = M.shape[0] - np.argmax(nz[::-1], axis=0)[any_nz]
     return c.indptr.astype(np.int64), c.indices.astype(np.int64), c.data.astype(float), dense, rows
 
 
@@ -140,7 +140,8 @@ def plant_operators(plant, controller) -> tuple[np.ndarray, np.ndarray, np.ndarr
     eye = np.eye(ns)
     A = np.column_stack([plant.rhs(eye[j], 0.0, 0.0, zf) for j in range(ns)])
     Bcols = [plant.rhs(np.zeros(ns), 1.0, 0.0, zf), plant.rhs(np.zeros(ns), 0.0, 1.0, zf)]
-    Bcols += [plant.rhs(np.zeros(ns), 0.0, 0.0, np.eye(nq)[k]) for k in range(nq)]
+    eye_q = np.eye(nq)
+    Bcols += [plant.rhs(np.zeros(ns), 0.0, 0.0, eye_q[k]) for k in range(nq)]
     B = np.column_stack(Bcols)
     C = np.column_stack([_measure_row(measure(eye[j])) for j in range(ns)])
     probe = [plant.theta_ddot(eye[j]) for j in range(ns)]
