@@ -165,7 +165,7 @@ def _work(w, nq):
 
 
 def work_parts(w: np.ndarray, nq: int) -> tuple[np.ndarray, ...]:
-    """:func:`_work` in Python: views (sensors, forces, u, d_hat, d, scalars) of a work array."""
+    """``_work`` in Python: views (sensors, forces, u, d_hat, d, scalars) of a work array."""
     o = np.cumsum([6 + 3 * nq, 2 + nq, nq, nq, nq])
     return tuple(np.split(w, o))
 

@@ -215,7 +215,7 @@ def _after_step(kind, t_old, t1, D, y_old, h, y1, iv, fv, w, g, tmp, t_eval, k, 
 @_jit
 def dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff, fail_y,
            s_meas, s_sv, s_u, s_dh, s_d):
-    """:func:`_dop853`, then the laws' signals at its samples into ``s_*`` (rows as ``out_Y``; see
+    """``_dop853``, then the laws' signals at its samples into ``s_*`` (rows as ``out_Y``; see
     :func:`flexmodal.fast.kernels.sample_signals`): one compiled entry point per method."""
     _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff, fail_y)
     _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d)
@@ -383,7 +383,7 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
 
 @_jit
 def rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y, s_meas, s_sv, s_u, s_dh, s_d):
-    """:func:`_rk4`, then the laws' signals at its samples (as :func:`dop853`)."""
+    """``_rk4``, then the laws' signals at its samples (as :func:`dop853`)."""
     _rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y)
     _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d)
 
