@@ -307,3 +307,19 @@ def test_sampled_signals_are_the_rhs_signals_bit_for_bit(name):
         assert ev.theta_ddot[k, 0] == a and ev.u0[k, 0] == W[5][0] and ev.uL[k, 0] == W[5][1]
         np.testing.assert_array_equal(ev.u[k], W[2])
         np.testing.assert_array_equal(ev.readings.w_xxxx[k], W[0][1 + M.nq:1 + 2 * M.nq])
+
+
+def test_fast_path_limits_blas_to_one_thread_only_inside():
+    """one_blas_thread (around the fast path's plant build and collection) sets every BLAS library to
+    one thread and restores the previous counts afterwards (the numpy path keeps its threads)."""
+    threadpoolctl = pytest.importorskip("threadpoolctl")
+    from flexmodal.fast.api import one_blas_thread
+
+    def counts():
+        return [i["num_threads"] for i in threadpoolctl.threadpool_info() if i["user_api"] == "blas"]
+
+    before = counts()
+    with one_blas_thread():
+        inside = counts()
+    assert inside and set(inside) == {1}
+    assert counts() == before

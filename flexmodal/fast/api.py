@@ -14,6 +14,7 @@ to the numpy path with a one-line notice on stderr.
 
 from __future__ import annotations
 
+import contextlib
 import sys
 import time
 
@@ -25,7 +26,7 @@ from ..results import SimulationResult
 from ..scenario import Scenario
 from ..simulate import build_plant, finish, sample_times
 
-__all__ = ["simulate_fast", "fast_path_available", "FAST_METHODS"]
+__all__ = ["simulate_fast", "fast_path_available", "one_blas_thread", "FAST_METHODS"]
 
 #: Requested method -> compiled method.
 FAST_METHODS = {"DOP853": "DOP853", "LSODA": "DOP853", "rk4": "rk4"}
@@ -84,16 +85,50 @@ def simulate_fast(scenario: Scenario, plant=None, progress=None) -> SimulationRe
         reason = f"no compiled {scenario.solver.method} stepper (compiled: DOP853, rk4; LSODA runs as DOP853)"
     if reason is not None:
         return _fallback(reason, scenario, plant, progress)
-    from . import kernels, stepper
-    from .model import DIST_CALLBACK, Unsupported, build_model
+    from .model import Unsupported, build_model
 
-    t_start = time.perf_counter()
-    plant = plant if plant is not None else build_plant(scenario)
-    loop = ClosedLoop(plant, scenario)
+    with one_blas_thread():
+        t_start = time.perf_counter()
+        loop = ClosedLoop(plant if plant is not None else build_plant(scenario), scenario)
+        try:
+            model = build_model(loop)
+        except Unsupported as exc:
+            reason = str(exc)
+        else:
+            return _run(scenario, loop, model, t_start, progress)
+    # outside the BLAS limit, with the caller's plant or none: the numpy path exactly as it runs alone
+    return _fallback(reason, scenario, plant, progress)
+
+
+#: The BLAS thread controller of :func:`one_blas_thread` (created on first use).
+_BLAS: list = []
+
+
+def one_blas_thread():
+    """A context limiting BLAS (OpenBLAS) to one thread, if ``threadpoolctl`` is installed.
+
+    The plant build and the signal collection call BLAS on matrices of a few hundred entries, where
+    OpenBLAS's second thread only waits: on the 2-core machine, with other processes busy, it cost
+    up to ~75 ms of CPU time per paper run (a 9 x 9 ``inv`` 12 ms instead of ~0.1 ms) and slowed the
+    compiled loop running beside it.  Only the fast path is limited: the numpy path's arithmetic (BLAS
+    blocking and so its rounding) stays as it is.
+    """
     try:
-        M = build_model(loop)
-    except Unsupported as exc:
-        return _fallback(str(exc), scenario, plant, progress)
+        from threadpoolctl import ThreadpoolController
+    except ImportError:
+        return contextlib.nullcontext()
+    if not _BLAS:
+        import scipy.linalg  # noqa: F401  (scipy's own OpenBLAS is loaded before the scan)
+
+        _BLAS.append(ThreadpoolController())
+    return _BLAS[0].limit(limits=1, user_api="blas")
+
+
+def _run(scenario: Scenario, loop: ClosedLoop, M, t_start: float, progress) -> SimulationResult:
+    """Integrate on the compiled path and collect the result (see :func:`simulate_fast`)."""
+    from . import kernels, stepper
+    from .model import DIST_CALLBACK
+
     Y0 = loop.initial_state()
     s = scenario.solver
     if scenario.plant == "modal" and s.method == "rk4":
