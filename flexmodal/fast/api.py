@@ -14,6 +14,7 @@ to the numpy path with a one-line notice on stderr.
 
 from __future__ import annotations
 
+import contextlib
 import sys
 import time
 
@@ -25,7 +26,7 @@ from ..results import SimulationResult
 from ..scenario import Scenario
 from ..simulate import build_plant, finish, sample_times
 
-__all__ = ["simulate_fast", "fast_path_available", "FAST_METHODS"]
+__all__ = ["simulate_fast", "fast_path_available", "one_blas_thread", "FAST_METHODS"]
 
 #: Requested method -> compiled method.
 FAST_METHODS = {"DOP853": "DOP853", "LSODA": "DOP853", "rk4": "rk4"}
@@ -84,16 +85,50 @@ def simulate_fast(scenario: Scenario, plant=None, progress=None) -> SimulationRe
         reason = f"no compiled {scenario.solver.method} stepper (compiled: DOP853, rk4; LSODA runs as DOP853)"
     if reason is not None:
         return _fallback(reason, scenario, plant, progress)
-    from . import kernels, stepper
-    from .model import DIST_CALLBACK, Unsupported, build_model
+    from .model import Unsupported, build_model
 
-    t_start = time.perf_counter()
-    plant = plant if plant is not None else build_plant(scenario)
-    loop = ClosedLoop(plant, scenario)
+    with one_blas_thread():
+        t_start = time.perf_counter()
+        loop = ClosedLoop(plant if plant is not None else build_plant(scenario), scenario)
+        try:
+            model = build_model(loop)
+        except Unsupported as exc:
+            reason = str(exc)
+        else:
+            return _run(scenario, loop, model, t_start, progress)
+    # outside the BLAS limit, with the caller's plant or none: the numpy path exactly as it runs alone
+    return _fallback(reason, scenario, plant, progress)
+
+
+#: The BLAS thread controller of :func:`one_blas_thread` (created on first use).
+_BLAS: list = []
+
+
+def one_blas_thread():
+    """A context limiting BLAS (OpenBLAS) to one thread, if ``threadpoolctl`` is installed.
+
+    The plant build and the signal collection call BLAS on matrices of a few hundred entries, where
+    OpenBLAS's second thread only waits: on the 2-core machine, with other processes busy, it cost
+    up to ~75 ms of CPU time per paper run (a 9 x 9 ``inv`` 12 ms instead of ~0.1 ms) and slowed the
+    compiled loop running beside it.  Only the fast path is limited: the numpy path's arithmetic (BLAS
+    blocking and so its rounding) stays as it is.
+    """
     try:
-        M = build_model(loop)
-    except Unsupported as exc:
-        return _fallback(str(exc), scenario, plant, progress)
+        from threadpoolctl import ThreadpoolController
+    except ImportError:
+        return contextlib.nullcontext()
+    if not _BLAS:
+        import scipy.linalg  # noqa: F401  (scipy's own OpenBLAS is loaded before the scan)
+
+        _BLAS.append(ThreadpoolController())
+    return _BLAS[0].limit(limits=1, user_api="blas")
+
+
+def _run(scenario: Scenario, loop: ClosedLoop, M, t_start: float, progress) -> SimulationResult:
+    """Integrate on the compiled path and collect the result (see :func:`simulate_fast`)."""
+    from . import kernels, stepper
+    from .model import DIST_CALLBACK
+
     Y0 = loop.initial_state()
     s = scenario.solver
     if scenario.plant == "modal" and s.method == "rk4":
@@ -109,32 +144,26 @@ def simulate_fast(scenario: Scenario, plant=None, progress=None) -> SimulationRe
     method = FAST_METHODS[s.method]
     if M.dist_kind == DIST_CALLBACK:
         kernels.set_callback(scenario.disturbances)
-    mode = stepper.RUN_RK4 if method == "rk4" else stepper.RUN_DOP853
-    try:
-        stepper.run(mode, M, Y0, float(scenario.t_final), float(s.dt or 0.0), t_eval, float(s.rtol),
-                    float(s.atol), *stepper.DOP853_TABLES, out_t, out_Y, st, ff, fail_y, *_no_samples(M))
+    samples = _sample_arrays(M, out_t.size)
+    try:  # one compiled entry point per method (integration + the signals at the samples)
+        if method == "rk4":
+            stepper.rk4(M.iv, M.fv, Y0, float(scenario.t_final), float(s.dt), t_eval, out_t, out_Y, st, ff,
+                        fail_y, *samples)
+        else:
+            stepper.dop853(M.iv, M.fv, Y0, float(scenario.t_final), t_eval, float(s.rtol), float(s.atol),
+                           *stepper.DOP853_TABLES, out_t, out_Y, st, ff, fail_y, *samples)
     finally:
         kernels.set_callback(None)
     out = _outcome(loop, st, ff, fail_y, out_t, out_Y)
     wall = time.perf_counter() - t_start
     if progress is not None:
         progress(float(out.t[-1]))
-    if M.dist_kind == DIST_CALLBACK:
-        kernels.set_callback(scenario.disturbances)
-    try:
-        result = finish(loop, out, wall, _CompiledSamples(loop, M))
-    finally:
-        kernels.set_callback(None)
+    n = out.t.size
+    result = finish(loop, out, wall, _CompiledSamples(loop, M, out.t, tuple(a[:n] for a in samples)))
     result.meta["backend"] = "fast"
     result.meta["fast"] = {"method": method, "requested_method": s.method,
                            "disturbances": ("paper", "constant", "python callback")[M.dist_kind]}
     return result
-
-
-def _no_samples(model):
-    """Empty sample arrays for the integration modes of :func:`flexmodal.fast.stepper.run`."""
-    return (np.zeros((0, 6 + 3 * model.nq)), np.zeros((0, 7)), np.zeros((0, model.nq)),
-            np.zeros((0, model.nq)), np.zeros((0, model.nq)))
 
 
 def _nonfinite_message(loop: ClosedLoop, t: float, y: np.ndarray) -> str:
@@ -163,15 +192,24 @@ def _outcome(loop: ClosedLoop, st, ff, fail_y, out_t, out_Y) -> IntegrationOutco
     return IntegrationOutcome(out_t[:n].copy(), out_Y[:n].copy(), status, event, message, nfev)
 
 
+def _sample_arrays(model, n: int) -> tuple[np.ndarray, ...]:
+    """Arrays for the laws' signals at up to ``n`` samples: (sensors, scalars, u, d_hat, d)."""
+    nq = model.nq
+    return (np.empty((n, 6 + 3 * nq)), np.empty((n, 7)), np.empty((n, nq)), np.empty((n, nq)),
+            np.empty((n, nq)))
+
+
 class _CompiledSamples:
     """The closed loop as :func:`flexmodal.simulate.collect` reads it, with ``evaluate_many`` compiled.
 
     The laws' signals at the samples come from :func:`flexmodal.fast.kernels.sample_signals` (the
-    same kernels as the integration) instead of the numpy laws; everything else is the loop's.
+    same kernels as the integration, run by the stepper at the end of its run: ``t`` and
+    ``signals``) instead of the numpy laws; everything else is the loop's.
     """
 
-    def __init__(self, loop: ClosedLoop, model) -> None:
+    def __init__(self, loop: ClosedLoop, model, t=None, signals=None) -> None:
         self.loop, self.model = loop, model
+        self._t, self._signals = t, signals
         self.scenario, self.plant, self.controller = loop.scenario, loop.plant, loop.controller
         self.x, self.weights, self.ns, self.nq = loop.x, loop.weights, loop.ns, loop.nq
         self.state_index = loop.state_index
@@ -180,18 +218,23 @@ class _CompiledSamples:
         """:meth:`ClosedLoop.evaluate_many` from the kernels (the paper controller's readings, estimates)."""
         from ..controllers.paper import Estimates
         from ..measurements import Measurements
-        from . import stepper
+        from . import kernels
+        from .kernels import sample_signals
+        from .model import DIST_CALLBACK
 
         M = self.model
-        nt, nq = t.size, M.nq
-        meas = np.empty((nt, 6 + 3 * nq))
-        sv = np.empty((nt, 7))
-        u, dh, d = np.empty((nt, nq)), np.empty((nt, nq)), np.empty((nt, nq))
-        st = np.array([nt, 0, 0, 0], dtype=np.int64)
-        tt = np.ascontiguousarray(t, dtype=float)
-        YY = np.ascontiguousarray(Y, dtype=float)
-        stepper.run(stepper.RUN_SAMPLES, M, YY[0], 0.0, 0.0, tt, 0.0, 0.0, *stepper.DOP853_TABLES, tt, YY, st,
-                    np.zeros(2), np.zeros(YY.shape[1]), meas, sv, u, dh, d)
+        nq = M.nq
+        if self._t is not None and t is self._t:  # the samples of the run: computed by its stepper
+            meas, sv, u, dh, d = self._signals
+        else:
+            meas, sv, u, dh, d = _sample_arrays(M, t.size)
+            tt, YY = np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(Y, dtype=float)
+            if M.dist_kind == DIST_CALLBACK:
+                kernels.set_callback(self.scenario.disturbances)
+            try:
+                sample_signals(tt, YY, M.iv, M.fv, meas, sv, u, dh, d)
+            finally:
+                kernels.set_callback(None)
         col = [meas[:, [k]] for k in (0, 4 + 2 * nq)] + [sv[:, [k]] for k in range(7)]
         theta, theta_dot, u0, uL, d0, dL, d0h, dLh, a = col
         w_L, w_xx_0, w_xxx_L, w_t_L = (meas[:, [k]] for k in (1 + 2 * nq, 2 + 2 * nq, 3 + 2 * nq, 5 + 3 * nq))
