@@ -3,7 +3,9 @@
 One loop drives either a ``scipy.integrate`` ``OdeSolver`` (adaptive, dense output) or the
 fixed-step classical Runge-Kutta stepper :class:`RK4` (the FD paper setting).  After every
 step the monitor function is evaluated; when it drops below zero the crossing is located on
-the step's interpolant and the run stops there, keeping every sample computed so far.
+the step's interpolant and the run stops there, keeping every sample computed so far.  A
+divergence guard (:class:`flexmodal.divergence.DeflectionGuard`: the beam deflection reaching
+its limit) is checked and located the same way and stops the run with status ``"diverged"``.
 """
 
 from __future__ import annotations
@@ -94,10 +96,12 @@ class IntegrationOutcome:
     Y : ndarray, shape (n, n_states)
         States at the samples.
     status : str
-        ``"ok"``, ``"barrier_violated"``, ``"non_finite"`` or ``"interrupted"`` (SIGINT /
-        KeyboardInterrupt during the step loop; the samples reached so far are kept).
+        ``"ok"``, ``"barrier_violated"``, ``"non_finite"``, ``"diverged"`` (the guard's limit
+        reached) or ``"interrupted"`` (SIGINT / KeyboardInterrupt during the step loop; the samples
+        reached so far are kept).
     event : dict or None
-        For a barrier stop: time and the index of the monitor component that crossed.
+        For a barrier stop: time and the index of the monitor component that crossed; for a
+        divergence: the guard's event (signal, x, w, limit, t).
     message : str
     nfev : int
     """
@@ -124,6 +128,7 @@ def integrate(
     progress: Callable[[float], None] | None = None,
     nonfinite: type[Exception] = FloatingPointError,
     jac=None,
+    guard=None,
 ) -> IntegrationOutcome:
     """Integrate ``y' = fun(t, y)`` from 0 to ``t_final``, sampling at ``t_eval``.
 
@@ -132,7 +137,10 @@ def integrate(
     linear part (default: the Jacobian of ``fun`` at ``y0``).
     ``monitor(y)`` returns a vector that must stay positive; the first component to reach
     zero stops the run at the located crossing time.  ``nonfinite`` exceptions raised by
-    ``fun`` stop the run and are reported, keeping the samples so far.
+    ``fun`` stop the run and are reported, keeping the samples so far.  ``guard`` (optional,
+    :class:`flexmodal.divergence.DeflectionGuard`: ``margins(y)``, ``event(y, t)``,
+    ``message(y, t)``) stops the run with status ``"diverged"`` where one of its margins reaches
+    zero (located like a barrier crossing; the earlier of the two stops wins).
     """
     if method == "rk4":
         solver = RK4(fun, 0.0, y0, t_final, dt)
@@ -161,15 +169,13 @@ def integrate(
             sol = solver.dense_output()
             t_stop = None
             if monitor is not None:
-                g = monitor(solver.y)
-                if np.any(g <= 0):
-                    i = int(np.argmin(g))
-                    t0 = solver.t_old
-                    try:
-                        t_stop = brentq(lambda s, sol=sol, i=i: monitor(sol(s))[i], t0, t1, xtol=1e-12)
-                    except ValueError:
-                        t_stop = t1
-                    event = {"index": i, "t": float(t_stop)}
+                t_stop = _crossing(monitor, solver.y, sol, solver.t_old, t1)
+                if t_stop is not None:
+                    event = {"index": int(np.argmin(monitor(solver.y))), "t": float(t_stop)}
+            t_div = None if guard is None else _crossing(guard.margins, solver.y, sol, solver.t_old, t1)
+            if t_div is not None and (t_stop is None or t_div < t_stop):
+                t_stop = t_div
+                event = guard.event(sol(t_div), t_div)
             t_end = t1 if t_stop is None else t_stop
             while k < t_eval.size and t_eval[k] <= t_end + 1e-12:
                 ts.append(float(t_eval[k]))
@@ -179,8 +185,11 @@ def integrate(
                 if ts[-1] < t_stop:
                     ts.append(float(t_stop))
                     Ys.append(sol(t_stop))
-                status = "barrier_violated"
-                message = f"barrier reached at t = {t_stop:.6g} s"
+                if t_stop == t_div:
+                    status, message = "diverged", guard.message(sol(t_stop), t_stop)
+                else:
+                    status = "barrier_violated"
+                    message = f"barrier reached at t = {t_stop:.6g} s"
                 break
             if progress is not None:
                 progress(t1)
@@ -194,3 +203,16 @@ def integrate(
     if t_arr.size > 1 and t_arr[1] == t_arr[0]:
         t_arr, Y_arr = t_arr[1:], Y_arr[1:]
     return IntegrationOutcome(t_arr, Y_arr, status, event, message, int(solver.nfev))
+
+
+def _crossing(margins, y1, sol, t0: float, t1: float) -> float | None:
+    """Where the first of ``margins`` to be non-positive at the step's end ``y1`` reaches zero on
+    the step's interpolant ``sol`` over [t0, t1] (Brent's method; t1 if not bracketed), or None."""
+    g = margins(y1)
+    if not np.any(g <= 0):
+        return None
+    i = int(np.argmin(g))
+    try:
+        return brentq(lambda s: margins(sol(s))[i], t0, t1, xtol=1e-12)
+    except ValueError:
+        return t1

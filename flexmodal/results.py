@@ -53,9 +53,10 @@ class SimulationResult:
         ``t``, ``x_out``, ``x_nodes`` and every name in ``SCALARS``, ``OUT_FIELDS`` and
         ``NODE_FIELDS`` (units in :data:`UNITS`).
     meta : dict
-        ``status`` ("ok", "barrier_violated", "non_finite"), ``violation`` (time, bound,
-        margin) or None, ``message``, ``scenario`` (dict), ``version``, ``plant``, ``n_modes``,
-        ``wall_time_s``, ``nfev``.
+        ``status`` ("ok", "barrier_violated", "non_finite", "diverged": the beam deflection reached
+        ``solver.divergence_limit * L``), ``violation`` (time, bound, margin) or None,
+        ``divergence`` (signal, x, w, limit, t) or None, ``message``, ``scenario`` (dict),
+        ``version``, ``plant``, ``n_modes``, ``wall_time_s``, ``nfev``.
     """
 
     signals: dict[str, np.ndarray]

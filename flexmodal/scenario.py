@@ -116,6 +116,10 @@ class SolverSettings:
         Number of points of the uniform output grid on [0, L].
     barrier_tol : float
         Stop when a margin B - |e| falls below ``barrier_tol * B`` ("about to cross").
+    divergence_limit : float
+        Stop with status ``"diverged"`` when the deflection |w(x, t)| at a field node or the tip
+        reaches ``divergence_limit * L`` (default 1: a deflection as large as the beam is outside the
+        small-deflection Euler-Bernoulli model by orders of magnitude; :mod:`flexmodal.divergence`).
     """
 
     method: str = field(default="LSODA", metadata={
@@ -127,6 +131,8 @@ class SolverSettings:
     n_x_out: int = field(default=51, metadata={"doc": "points of the output grid on [0, L], >= 2"})
     barrier_tol: float = field(default=1e-3, metadata={
         "doc": "stop when a margin B - |e| < barrier_tol * B, in [0, 0.5]"})
+    divergence_limit: float = field(default=1.0, metadata={
+        "doc": 'stop ("diverged") when |w(x, t)| reaches divergence_limit * L, > 0'})
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
@@ -140,6 +146,8 @@ class SolverSettings:
         object.__setattr__(self, "dt_out", check_real("dt_out", self.dt_out, lo=0.0, lo_open=True))
         object.__setattr__(self, "n_x_out", check_int("n_x_out", self.n_x_out, lo=2))
         object.__setattr__(self, "barrier_tol", check_real("barrier_tol", self.barrier_tol, lo=0.0, hi=0.5))
+        object.__setattr__(self, "divergence_limit",
+                           check_real("divergence_limit", self.divergence_limit, lo=0.0, lo_open=True))
 
 
 @dataclass(frozen=True, eq=False)

@@ -8,6 +8,7 @@ import numpy as np
 
 from . import __version__
 from .closedloop import ClosedLoop, NonFiniteSignalError
+from .divergence import DIVERGED, DeflectionGuard, truncate_diverged
 from .integrate import integrate
 from .plant_protocol import Plant
 from .results import SimulationResult
@@ -48,14 +49,17 @@ def simulate(scenario: Scenario, plant: Plant | None = None, progress=None, loop
     -------
     SimulationResult
         Samples every ``solver.dt_out`` up to ``t_final`` or to where the run stopped; the
-        metadata say why (``status``) and, for a barrier stop, which bound, when, and the margin.
+        metadata say why (``status``) and, for a barrier stop, which bound, when, and the margin;
+        for a divergence (status ``"diverged"``, :mod:`flexmodal.divergence`), ``divergence``:
+        the signal, where, when and the limit.
 
     Raises
     ------
     flexmodal.closedloop.BarrierViolationError
         If the initial condition violates a bound (nothing is integrated).
     ValueError
-        If ``solver.method`` is ``"rk4"`` and ``dt`` is above the closed loop's RK4 stability
+        If the initial deflection is at or beyond ``solver.divergence_limit * L``, or if
+        ``solver.method`` is ``"rk4"`` and ``dt`` is above the closed loop's RK4 stability
         limit (:mod:`flexmodal.rk4_limit`; the FD plant checks its own when built).
     """
     if backend not in ("numpy", "fast"):
@@ -99,8 +103,11 @@ def simulate(scenario: Scenario, plant: Plant | None = None, progress=None, loop
         lj = LoopJacobian(loop.rhs, Y0)
         jac = lj.matrix if s.method == "etd4" else lj.for_solver()
         dt = s.dt if s.dt is not None or s.method != "etd4" else s.dt_out / 20
+    guard = DeflectionGuard(plant, scenario.beam.L, s.divergence_limit)
+    guard.check_initial(Y0)
     out = integrate(loop.rhs, scenario.t_final, Y0, t_eval, method=s.method, rtol=s.rtol, atol=s.atol,
-                    dt=dt, monitor=monitor, progress=progress, nonfinite=NonFiniteSignalError, jac=jac)
+                    dt=dt, monitor=monitor, progress=progress, nonfinite=NonFiniteSignalError, jac=jac,
+                    guard=guard)
     return finish(loop, out, time.perf_counter() - t_start)
 
 
@@ -119,6 +126,9 @@ def finish(loop: ClosedLoop, out, wall: float, sampled=None) -> SimulationResult
         path passes its kernels' sampler; same attributes and ``evaluate_many``).
     """
     scenario = loop.scenario
+    # the guard on samples computed elsewhere (the compiled path); a no-op on the numpy path's
+    guard = DeflectionGuard(loop.plant, scenario.beam.L, scenario.solver.divergence_limit)
+    out = truncate_diverged(out, guard)
     result = collect(loop if sampled is None else sampled, out.t, out.Y)
     violation = None
     if out.status == "barrier_violated":
@@ -138,6 +148,7 @@ def finish(loop: ClosedLoop, out, wall: float, sampled=None) -> SimulationResult
         "paper_figures": bool(loop.controller.paper_figures),
         "n_modes": scenario.n_modes if scenario.plant == "modal" else None,
         "n_nodes": int(loop.nq), "wall_time_s": wall, "nfev": int(out.nfev),
+        "divergence": out.event if out.status == DIVERGED else None,
     })
     result.meta["signal_units"] = dict(loop.controller.signal_units)
     if scenario.implemented:

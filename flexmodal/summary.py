@@ -13,7 +13,8 @@ DEFAULT_SAMPLE_TIMES = (0.0, 1.0, 2.0, 5.0, 10.0, 20.0)
 
 
 def summarize(result: SimulationResult, sample_times=DEFAULT_SAMPLE_TIMES) -> dict:
-    """Summary with keys ``status``, ``violation``, ``samples``, ``margins``, ``peaks``,
+    """Summary with keys ``status``, ``violation``, ``divergence`` (status ``"diverged"``: signal, x,
+    w, limit, t; else None), ``samples``, ``margins``, ``peaks``,
     ``estimation_error_after_2s``, ``n_modes``, ``plant``, ``controller``, ``wall_time_s`` (SI units).
 
     ``margins`` and ``peaks`` hold what the controller has (the paper's: B1, B2, B3 and u0, uL, u);
@@ -29,6 +30,7 @@ def summarize(result: SimulationResult, sample_times=DEFAULT_SAMPLE_TIMES) -> di
     return {
         "status": result.status,
         "violation": result.meta.get("violation"),
+        "divergence": result.meta.get("divergence"),
         "message": result.meta.get("message"),
         "samples": {
             "t": ts,

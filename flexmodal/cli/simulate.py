@@ -245,6 +245,9 @@ def run(args: argparse.Namespace) -> int:
         print_json(summary)
     else:
         _print_text(sc, summary, written, folder)
+    if result.status == "diverged":  # the one-line reason, on stderr whatever the output format
+        where = f"; {written} up to it in {folder.path}/" if folder is not None else ""
+        print(f"flexmodal simulate: {summary['message']}{where}", file=sys.stderr)
     return 0 if result.status == "ok" else 1
 
 

@@ -133,7 +133,7 @@ def metrics(result) -> dict:
     L = result.meta.get("scenario", {}).get("beam", {}).get("L", 1.0)
     w_tip = np.asarray(s["w_tip"], dtype=float)
     far = ~np.isfinite(w_tip) | (np.abs(np.nan_to_num(w_tip, nan=np.inf)) > L)
-    diverged = result.status == "non_finite" or bool(far.any())
+    diverged = result.status in ("non_finite", "diverged") or bool(far.any())
     return {
         "status": result.status, "barrier": result.status == "barrier_violated",
         "diverged": diverged,

@@ -25,7 +25,10 @@ before the update: causal, unlike the continuous loop's exact algebraic solution
 
 A non-finite command or observation stops the run naming the signal (status ``"non_finite"``;
 when a *measured* error is at or beyond its bound the message says the barrier law is singular
-there); a barrier stops it as in the continuous loop; both keep the samples so far.
+there); a barrier stops it as in the continuous loop; a beam deflection reaching
+``solver.divergence_limit * L`` stops it with status ``"diverged"``, located inside the step
+(:mod:`flexmodal.divergence`: a digital loop can grow to 1e240 without a non-finite value); all
+keep the samples so far.
 """
 
 from __future__ import annotations
@@ -39,6 +42,7 @@ import numpy as np
 from .. import __version__
 from ..closedloop import ClosedLoop, NonFiniteSignalError
 from ..controllers import get_controller
+from ..divergence import DIVERGED, DeflectionGuard
 from ..integrate import IntegrationOutcome, integrate
 from ..results import SimulationResult
 from ..scenario import Scenario
@@ -125,8 +129,9 @@ def _why(controller, readings, scenario) -> str:
     return ""
 
 
-def _zoh_step(zoh: ExactZOH, loop: ClosedLoop, y, h, held, tk, sc, x, tol) -> IntegrationOutcome:
-    """One exact ZOH step as an :class:`IntegrationOutcome` (barrier located inside the step)."""
+def _zoh_step(zoh: ExactZOH, loop: ClosedLoop, y, h, held, tk, sc, x, tol, guard=None) -> IntegrationOutcome:
+    """One exact ZOH step as an :class:`IntegrationOutcome` (a barrier crossing, or the divergence
+    guard's limit, located inside the step; the earlier stops the run)."""
     from scipy.optimize import brentq
 
     def dist(s):
@@ -138,19 +143,26 @@ def _zoh_step(zoh: ExactZOH, loop: ClosedLoop, y, h, held, tk, sc, x, tol) -> In
     y1 = zoh.step(y, h, held, dist)
     if not np.all(np.isfinite(y1)):
         raise NonFiniteSignalError(f"the plant state is not finite at t = {tk + h:.6g} s")
-    if not loop.constraints:
+    diverged = guard is not None and bool(np.any(guard.margins(y1) <= 0))
+    if not diverged and (not loop.constraints or np.all(loop.margins(y1) - tol > 0)):
         return IntegrationOutcome(np.array([0.0, h]), np.array([y, y1]), "ok", None, "completed", 0)
-    g = loop.margins(y1) - tol
-    if np.all(g > 0):
-        return IntegrationOutcome(np.array([0.0, h]), np.array([y, y1]), "ok", None, "completed", 0)
-    i = int(np.argmin(g))
 
-    def gi(s):
-        return loop.margins(zoh.step(y, s, held, dist, cache=False))[i] - tol
-    try:
-        t_stop = brentq(gi, 1e-12 * h, h, xtol=1e-12)
-    except ValueError:
-        t_stop = h
+    def locate(margins):
+        i = int(np.argmin(margins(y1)))
+        try:
+            return brentq(lambda s: margins(zoh.step(y, s, held, dist, cache=False))[i], 1e-12 * h, h,
+                          xtol=1e-12), i
+        except ValueError:
+            return h, i
+    t_stop, i = (h, -1)
+    if loop.constraints and np.any(loop.margins(y1) - tol <= 0):
+        t_stop, i = locate(lambda yy: loop.margins(yy) - tol)
+    if diverged:
+        t_div, _ = locate(guard.margins)
+        if i < 0 or t_div < t_stop:
+            ys = zoh.step(y, t_div, held, dist, cache=False)
+            return IntegrationOutcome(np.array([0.0, t_div]), np.array([y, ys]), DIVERGED,
+                                      guard.event(ys, tk + t_div), guard.message(ys, tk + t_div), 0)
     ys = zoh.step(y, t_stop, held, dist, cache=False)
     return IntegrationOutcome(np.array([0.0, t_stop]), np.array([y, ys]), "barrier_violated",
                               {"index": i, "t": t_stop}, "barrier reached", 0)
@@ -200,6 +212,8 @@ def simulate_sampled(scenario: Scenario, plant=None, progress=None) -> Simulatio
     use_est = c.uses_theta_ddot and sc.theta_ddot == "estimate"
     has = {k: k in c.inputs for k in ("u0", "uL", "u")}
     Y0 = loop.initial_state()  # checks the constraints at t = 0
+    guard = DeflectionGuard(plant, L, sc.solver.divergence_limit)
+    guard.check_initial(Y0)
     y = Y0[:ns].copy()
     z_vec = Y0[ns:].copy()
     initial_rates = dict(zip(rate_sampler.names, rate_sampler(y), strict=True))
@@ -274,14 +288,15 @@ def simulate_sampled(scenario: Scenario, plant=None, progress=None) -> Simulatio
                     z_vec[(k_ - ns) if isinstance(k_, int) else slice(k_.start - ns, k_.stop - ns)] += h * r
 
             if zoh is not None:
-                out = _zoh_step(zoh, loop, y, h, held, tk, sc, x, tol)
+                out = _zoh_step(zoh, loop, y, h, held, tk, sc, x, tol, guard)
             else:
                 def fun(tau, yy, tk=tk, held=held):
                     e0, eL, e = sc.disturbances.at(tk + tau, x)
                     return plant.rhs(yy, held[0] + e0, held[1] + eL, held[2] + e)
 
                 out = integrate(fun, h, y, np.array([h]), method=s_set.method, rtol=s_set.rtol,
-                                atol=s_set.atol, dt=s_set.dt, monitor=monitor, nonfinite=NonFiniteSignalError)
+                                atol=s_set.atol, dt=s_set.dt, monitor=monitor, nonfinite=NonFiniteSignalError,
+                                guard=guard)
             nfev += out.nfev
             y_new = out.Y[-1].copy()
             if out.status != "ok" or not np.all(np.isfinite(y_new)):
@@ -290,8 +305,10 @@ def simulate_sampled(scenario: Scenario, plant=None, progress=None) -> Simulatio
                 message = {"barrier_violated": f"barrier reached at t = {t_stop:.6g} s"}.get(
                     status, out.message if out.status == "non_finite" else
                     f"the plant state is not finite at t = {t_stop:.6g} s")
-                if out.event is not None:
+                if out.event is not None and status != DIVERGED:
                     event = {"index": out.event["index"], "t": t_stop}
+                if status == DIVERGED:  # the step's own clock starts at t_k
+                    event, message = guard.event(y_new, t_stop), guard.message(y_new, t_stop)
                 if np.all(np.isfinite(y_new)) and t_stop > tk:
                     record(t_stop, y_new, z_vec, held, u0c, uLc, a, values)
                 break
@@ -326,6 +343,7 @@ def simulate_sampled(scenario: Scenario, plant=None, progress=None) -> Simulatio
         "controller_model": sc.model_beam.to_dict(),
         "model_mismatch": relative_mismatch(sc.beam, sc.model_beam),
         "n_samples": len(rec["t"]),
+        "divergence": event if status == DIVERGED else None,
     })
     return result
 

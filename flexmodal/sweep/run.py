@@ -12,6 +12,8 @@ how:
     the samples up to the stop.
 ``non-finite``
     A signal became NaN/inf, or the integrator failed.
+``diverged``
+    The beam deflection reached ``solver.divergence_limit * L`` (:mod:`flexmodal.divergence`).
 ``error``
     The parameters were rejected (e.g. ``beam.EI = -1``) or the run raised; ``message`` says why.
 """
@@ -32,8 +34,8 @@ import numpy as np
 __all__ = ["Task", "run_task", "versions", "row_is_complete", "STATUSES"]
 
 #: The values of a row's ``status`` column, in the order of the module docstring.
-STATUSES = ("ok", "barrier", "non-finite", "error")
-_STATUS = {"ok": "ok", "barrier_violated": "barrier", "non_finite": "non-finite"}
+STATUSES = ("ok", "barrier", "non-finite", "diverged", "error")
+_STATUS = {"ok": "ok", "barrier_violated": "barrier", "non_finite": "non-finite", "diverged": "diverged"}
 
 
 @dataclass(frozen=True)

@@ -37,7 +37,7 @@ __all__ = ["SweepStore", "columns_for", "axis_unit", "INFO_COLUMNS"]
 
 #: Columns after the axes and metrics, with their units.
 INFO_COLUMNS: dict[str, tuple[str, str]] = {
-    "status": ("", "ok, barrier, non-finite or error"),
+    "status": ("", "ok, barrier, non-finite, diverged or error"),
     "message": ("", "why the run stopped or failed (empty when ok)"),
     "run_wall_time_s": ("s", "wall time of the whole run in its worker (build, simulate, metrics)"),
     "finished_at": ("", "UTC time the run finished (ISO 8601)"),
