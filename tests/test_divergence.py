@@ -215,3 +215,13 @@ def test_cli_exits_1_with_a_one_line_reason_and_writes_its_files(kind, tmp_path,
     assert back.status == "diverged" and back.t[-1] == pytest.approx(summary["divergence"]["t"])
     assert np.all(np.isfinite(back["w"]))  # never a NaN
     assert json.loads((out / "manifest.json").read_text())["run"]["status"] == "diverged"
+
+
+def test_cli_bad_limit_is_a_one_line_usage_error(tmp_path, capsys):
+    from flexmodal.cli import main
+
+    f = tmp_path / "bad.toml"
+    f.write_text("[solver]\ndivergence_limit = 0\n")
+    assert main(["simulate", "--scenario", str(f), "--json"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "'solver.divergence_limit'" in err[0] and "> 0" in err[0]
