@@ -204,57 +204,71 @@ class ClosedLoop:
 
     def evaluate(self, t: float, Y: np.ndarray) -> Evaluation:
         """Everything at one instant, with the state derivative."""
-        y = Y[: self.ns]
-        plant, c = self.plant, self.controller
-        s = self._reader(y)
-        obs = c.observe(s, self._zget(Y))
+        s = self._reader(Y[: self.ns])
+        obs = self.controller.observe(s, self._zget(Y))
         d0, dL, d = self.scenario.disturbances.at(t, self.x)
-        if self._estimate:
-            u0 = c.hub_torque(s, obs)
-            a = c.theta_ddot_estimate(s, obs, u0)
-            _, uL, u = self._laws(s, obs, a)
-            ydot = plant.rhs(y, u0 + d0, uL + dL, u + d)
-        elif self._exact:
-            if self._full:  # the paper's case: every input, no indirection
-                u0, uL0, u_a0 = c.hub_torque(s, obs), c.tip_force(s, obs, 0.0), c.field_force(s, obs, 0.0)
-            else:
-                u0, uL0, u_a0 = self._laws(s, obs, 0.0)  # u_a0: u(x) at theta'' = 0
-            ydot = plant.rhs(y, u0 + d0, uL0 + dL, u_a0 + d)
-            a = plant.theta_ddot(ydot) / (1.0 - self._ff_slope)
-            ydot = ydot + a * self._ff_response
-            uL, u = uL0 + a * self._ffL, u_a0 + a * self._ff
-        else:
-            u0, uL, u = self._laws(s, obs, 0.0)
-            ydot = plant.rhs(y, u0 + d0, uL + dL, u + d)
-            a = plant.theta_ddot(ydot)
+        u0, uL, u, a, ydot = self._close(s, obs, d0, dL, d, self._step_one, Y)
         Ydot = np.empty_like(Y)
         Ydot[: self.ns] = ydot
-        for k, r in zip(self._zidx, c.rates(s, obs, u0, uL, u), strict=True):
+        for k, r in zip(self._zidx, self.controller.rates(s, obs, u0, uL, u), strict=True):
             Ydot[k] = r
         return Evaluation(s, obs, u0, uL, u, d0, dL, d, a, Ydot)
 
     def evaluate_many(self, t: np.ndarray, Y: np.ndarray) -> Evaluation:
         """:meth:`evaluate` for many samples at once (no state derivative): t (n_t,), Y (n_t, n_states).
 
-        The same laws run on batched readings (scalars as (n_t, 1) columns, fields (n_t, n_nodes)).
+        The same laws, and the same theta'' solution (:meth:`_close`), on batched readings (scalars
+        as (n_t, 1) columns, fields (n_t, n_nodes)).
         """
-        plant, c, ns = self.plant, self.controller, self.ns
+        c, ns = self.controller, self.ns
         s = c.readings(self._sampler.many(Y[:, :ns]))
         obs = c.observe(s, tuple(Y[:, k][:, None] if isinstance(k, int) else Y[:, k] for k in self._zidx))
-        tc = np.asarray(t, dtype=float)
-        d0, dL, d = self.scenario.disturbances.at_many(tc, self.x)
-        if self._estimate:
-            a = c.theta_ddot_estimate(s, obs, c.hub_torque(s, obs))
-        else:
-            u0, uL0, u_a0 = self._laws(s, obs, 0.0)
-            f0 = np.broadcast_to(u0 + d0, (tc.size, 1))[:, 0]
-            fL = np.broadcast_to(uL0 + dL, (tc.size, 1))[:, 0]
-            fu = np.broadcast_to(u_a0 + d, (tc.size, self.nq))
-            a0 = np.array([plant.theta_ddot(plant.rhs(Y[i, :ns], float(f0[i]), float(fL[i]), fu[i]))
-                           for i in range(tc.size)])
-            a = (a0 / (1.0 - self._ff_slope) if self._exact else a0)[:, None]
-        u0, uL, u = self._laws(s, obs, a)
+        d0, dL, d = self.scenario.disturbances.at_many(np.asarray(t, dtype=float), self.x)
+        u0, uL, u, a, _ = self._close(s, obs, d0, dL, d, self._step_many, Y)
         return Evaluation(s, obs, u0, uL, u, d0, dL, d, a, None)
+
+    def _step_one(self, Y, f0, fL, fu, want_a):
+        """Plant derivative and its theta'' under the forces (f0, fL, fu), one sample."""
+        ydot = self.plant.rhs(Y[: self.ns], f0, fL, fu)
+        return ydot, (self.plant.theta_ddot(ydot) if want_a else None)
+
+    def _step_many(self, Y, f0, fL, fu, want_a):
+        """theta'' under the forces, sample by sample, as an (n_t, 1) column (no derivative kept)."""
+        if not want_a:
+            return None, None
+        plant, n, ns = self.plant, Y.shape[0], self.ns
+        f0 = np.broadcast_to(f0, (n, 1))[:, 0]
+        fL = np.broadcast_to(fL, (n, 1))[:, 0]
+        fu = np.broadcast_to(fu, (n, self.nq))
+        a = [plant.theta_ddot(plant.rhs(Y[i, :ns], float(f0[i]), float(fL[i]), fu[i])) for i in range(n)]
+        return None, np.array(a)[:, None]
+
+    def _close(self, s, obs, d0, dL, d, step, Y) -> tuple:
+        """``(u0, uL, u, theta'', plant derivative or None from the batch)``:
+        the one code path of :meth:`evaluate` and :meth:`evaluate_many`.  ``step(Y, f0, fL, fu, want_a)``
+        applies the forces to the plant (one sample or many)."""
+        c = self.controller
+        if self._estimate:
+            u0 = c.hub_torque(s, obs)
+            a = c.theta_ddot_estimate(s, obs, u0)
+            _, uL, u = self._laws(s, obs, a)
+            ydot, _ = step(Y, u0 + d0, uL + dL, u + d, False)
+        elif self._exact:
+            if self._full:  # the paper's case: every input, no indirection
+                u0, uL0, u_a0 = c.hub_torque(s, obs), c.tip_force(s, obs, 0.0), c.field_force(s, obs, 0.0)
+            else:
+                u0, uL0, u_a0 = self._laws(s, obs, 0.0)  # u_a0: u(x) at theta'' = 0
+            ydot, a0 = step(Y, u0 + d0, uL0 + dL, u_a0 + d, True)
+            a = a0 / (1.0 - self._ff_slope)
+            if ydot is not None:  # one sample: the affine form (no second call of the laws)
+                ydot = ydot + a * self._ff_response
+                uL, u = uL0 + a * self._ffL, u_a0 + a * self._ff
+            else:  # the batch: the laws at the solved theta'' (equal up to an ulp; results as before)
+                _, uL, u = self._laws(s, obs, a)
+        else:
+            u0, uL, u = self._laws(s, obs, 0.0)
+            ydot, a = step(Y, u0 + d0, uL + dL, u + d, True)
+        return u0, uL, u, a, ydot
 
     def rhs(self, t: float, Y: np.ndarray) -> np.ndarray:
         """dY/dt; raises :class:`NonFiniteSignalError` naming the first non-finite signal."""
