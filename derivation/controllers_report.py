@@ -275,6 +275,14 @@ def _load(path: Path):
     return json.loads(path.read_text(encoding="utf-8")) if path.exists() else None
 
 
+def _section(L: list[str], title: str, path: Path, missing: str):
+    """Append the heading ``title`` and, if ``path`` does not exist yet, the line ``missing``; return the
+    loaded json (None if missing)."""
+    data = _load(path)
+    L += [f"## {title}", ""] + ([missing, ""] if data is None else [])
+    return data
+
+
 def _g(v, digits: int = 4) -> str:
     return "-" if v is None else f"{v:.{digits}g}"
 
@@ -300,11 +308,9 @@ def numerics_sections(lam: float) -> list[str]:
     L += ["", "`boundary_pd_shear` reads the tip shear rate `w_xxx_t@tip` (the w_xxx rows applied to the "
           "field velocities, both plants; `tests/test_boundary_controllers.py` checks it against the "
           "central difference of w_xxx along the plant's flow).", ""]
-    lin = _load(LINEARISED)
-    L += ["## Linearised spectra (python-control) and the proof's decay rate", ""]
-    if lin is None:
-        L += ["Not computed yet (`python -m flexmodal.verification.compare --spectra`).", ""]
-    else:
+    lin = _section(L, "Linearised spectra (python-control) and the proof's decay rate", LINEARISED,
+                   "Not computed yet (`python -m flexmodal.verification.compare --spectra`).")
+    if lin is not None:
         Ns = list(next(iter(lin.values())))
         L += ["`control.linearize` of `flexmodal.linearize.closed_loop_nlsys` at each loop's equilibrium "
               "(PD variants without disturbances; observer-based loops under d0 = dL = 0.2 with matched "
@@ -328,11 +334,8 @@ def numerics_sections(lam: float) -> list[str]:
               "boundary-controller rows agree with the central-difference matrices of "
               "`docs/controllers/spectrum.json` (a test holds them to 1e-6 relative, 1e-4 for the "
               "nonlinear barrier law).", ""]
-    eff = _load(EFFORT)
-    L += ["## Effort convergence on the paper scenario", ""]
-    if eff is None:
-        L += ["Not measured yet.", ""]
-    else:
+    eff = _section(L, "Effort convergence on the paper scenario", EFFORT, "Not measured yet.")
+    if eff is not None:
         L += [eff["note"], "",
               "| controller | plant | N or dx | status | peak u0 N m | peak uL N | command |",
               "|---|---|---|---|---|---|---|"]
@@ -341,11 +344,8 @@ def numerics_sections(lam: float) -> list[str]:
             L.append(f"| `{r['controller']}` | {r['plant']} | {r['size']} | {r.get('status', 'not run')} | "
                      f"{_g(pk.get('u0'), 6)} | {_g(pk.get('uL'), 6)} | `{r['command']}` |")
         L.append("")
-    cmp_ = _load(COMPARE)
-    L += ["## Comparison on the paper scenario", ""]
-    if cmp_ is None:
-        L += ["Not run yet (`flexmodal compare`).", ""]
-    else:
+    cmp_ = _section(L, "Comparison on the paper scenario", COMPARE, "Not run yet (`flexmodal compare`).")
+    if cmp_ is not None:
         quick = " --quick" if cmp_["quick"] else ""
         L += [f"`python -m flexmodal.verification.compare{quick}` (= `flexmodal compare"
               f"{' --quick' if cmp_['quick'] else ''}`): horizon {cmp_['t_final']:g} s, same disturbances, "
