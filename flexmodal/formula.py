@@ -41,16 +41,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = [
-    "MAX_DEPTH",
-    "MAX_LENGTH",
-    "FUNCTIONS",
-    "VARIABLES",
-    "Formula",
-    "FormulaError",
-    "constant",
-    "parse_formula",
-]
+__all__ = ["MAX_DEPTH", "MAX_LENGTH", "FUNCTIONS", "VARIABLES", "Formula", "FormulaError", "constant",
+           "parse_formula"]
 
 #: Longest accepted formula, in characters.
 MAX_LENGTH = 1000
@@ -59,14 +51,8 @@ MAX_DEPTH = 50
 #: Variable names a formula may use (each caller allows a subset).
 VARIABLES: tuple[str, ...] = ("t", "x")
 #: The functions of one argument, in the order listed in error messages.
-FUNCTIONS: dict[str, Callable[[Any], Any]] = {
-    "sin": np.sin,
-    "cos": np.cos,
-    "exp": np.exp,
-    "tanh": np.tanh,
-    "sqrt": np.sqrt,
-    "abs": np.abs,
-}
+FUNCTIONS: dict[str, Callable[[Any], Any]] = {"sin": np.sin, "cos": np.cos, "exp": np.exp, "tanh": np.tanh,
+                                               "sqrt": np.sqrt, "abs": np.abs}
 _CONSTANTS: dict[str, float] = {"pi": math.pi}
 
 #: An evaluator built at parse time: ``f(t, x)`` with float64 arrays (or None if unused).
@@ -86,25 +72,23 @@ class FormulaError(ValueError):
 
     def __init__(self, message: str, *, name: str = "formula", column: int | None = None):
         super().__init__(message)
-        self.name = name
-        self.column = column
+        self.name, self.column = name, column
 
 
 # ------------------------------------------------------------- whitelist over Python's syntax tree
 
 _NUMBER = re.compile(r"(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
 _NUMBER_LIKE = re.compile(r"(?<![\w.])(?:[0-9]|\.[0-9])(?:[eE][+-](?=[0-9])|[\w.])*")
+_TOKEN = re.compile(r"(?P<name>[A-Za-z_]\w*)|(?P<number>\.?[0-9][\w.]*)")
 _BINARY = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
            ast.Div: operator.truediv, ast.Pow: operator.pow}
-_CHAINS = ((ast.Add, ast.Sub), (ast.Mult, ast.Div))  # left-associative, evaluated as flat loops
-_OP_SYMBOL = {ast.BitXor: "^", ast.Mod: "%", ast.MatMult: "@", ast.BitAnd: "&", ast.BitOr: "|",
-              ast.LShift: "<<", ast.RShift: ">>"}
 _HINTS = {".": "attribute access is not allowed", "[": "subscripts are not allowed",
           ",": "functions take exactly one argument", "'": "strings are not allowed",
           '"': "strings are not allowed", "=": "assignments and keyword arguments are not allowed",
           "^": "use '**' for powers"}
 _OPERAND = "expected a number, a name or '('"
 _OPERATOR = "expected an operator or the end of formula"
+_DEEP = f"nesting deeper than {MAX_DEPTH} levels"
 
 
 class _Reject(Exception):  # noqa: N818  (internal, never escapes parse_formula)
@@ -115,211 +99,134 @@ class _Reject(Exception):  # noqa: N818  (internal, never escapes parse_formula)
         self.col, self.problem, self.hint = col, problem, hint
 
 
-def _char(text: str, i: int) -> _Reject:
+def _token(text: str, i: int, names: str = "") -> _Reject:
+    """The one message builder: what stands at index ``i`` where the grammar does not allow it."""
+    before = text[:i].rstrip()
+    operand = not before or not (before[-1].isalnum() or before[-1] in "._)")
+    hint = _OPERAND if operand else _OPERATOR
+    m = _TOKEN.match(text, i)
+    if m and m.group("name"):
+        return _Reject(i + 1, f"unknown name {m.group()!r}", names) if operand else \
+            _Reject(i + 1, f"unexpected name {m.group()!r}", _OPERATOR)
+    if m:
+        return _Reject(i + 1, f"unexpected number {m.group()!r}", hint)
     ch = text[i]
+    if ch in "+-*/()":
+        return _Reject(i + 1, f"unexpected {ch!r}", hint)
     shown = repr(ch) if ch.isprintable() else f"{ch!r} (U+{ord(ch):04X})"
-    hint = f" ({_HINTS[ch]})" if ch in _HINTS else ""
-    return _Reject(i + 1, f"unexpected character {shown}{hint}")
+    return _Reject(i + 1, f"unexpected character {shown}" + (f" ({_HINTS[ch]})" if ch in _HINTS else ""))
 
 
-def _scan(text: str) -> None:
-    """Checks on the raw text: characters, number literals, parentheses (nesting and balance)."""
+def _parse_tree(text: str, names: str = "") -> ast.expr:
+    """Python's syntax tree of ``text`` (``ast.parse``: builds a tree, executes nothing), after checks
+    of the raw text: characters, number literals, parentheses (balance and depth)."""
     for i, ch in enumerate(text):
-        if not ch.isascii() or not (ch.isprintable() or ch in " \t\r\n"):
-            raise _char(text, i)
+        if not (ch.isascii() and (ch.isprintable() or ch in " \t\r\n")):
+            raise _token(text, i)
     for m in _NUMBER_LIKE.finditer(text):
         if not _NUMBER.fullmatch(m.group()):
             raise _Reject(m.start() + 1, f"malformed number {m.group()!r}")
     opened: list[int] = []
     for i, ch in enumerate(text):
-        if ch == "(":
-            opened.append(i)
-            if len(opened) >= MAX_DEPTH:
-                raise _Reject(i + 1, f"nesting deeper than {MAX_DEPTH} levels")
-        elif ch == ")":
-            if not opened:
-                raise _Reject(i + 1, "unmatched ')'")
-            opened.pop()
+        if ch == "(" and len(opened) + 1 >= MAX_DEPTH:
+            raise _Reject(i + 1, _DEEP)
+        if ch == ")" and not opened:
+            raise _Reject(i + 1, "unmatched ')'")
+        opened += [i] if ch == "(" else []
+        del opened[len(opened) - (ch == ")"):]
     if opened:
         raise _Reject(len(text) + 1, "missing ')'", f"to close the '(' at column {opened[-1] + 1}")
-
-
-def _syntax(text: str, off: int) -> _Reject:
-    """Describe a SyntaxError at 1-based column ``off`` of ``text``."""
-    if off < 1 or off > len(text):
-        return _Reject(len(text) + 1, "unexpected end of formula", _OPERAND)
-    before = text[: off - 1].rstrip()
-    fn = re.search(r"[A-Za-z_]\w*$", before)
-    if fn and fn.group() in FUNCTIONS:
-        return _Reject(off, f"function {fn.group()!r} must be followed by '('", None)
-    word = re.match(r"[A-Za-z_]\w*|[0-9.]+", text[off - 1:])
-    hint = _OPERATOR if before and (before[-1].isalnum() or before[-1] in "._)") else _OPERAND
-    if word:
-        kind = "number" if word.group()[0] in "0123456789." else "name"
-        return _Reject(off, f"unexpected {kind} {word.group()!r}", hint)
-    if text[off - 1] in "+-*/()":
-        return _Reject(off, f"unexpected {text[off - 1]!r}", hint)
-    return _char(text, off - 1)
-
-
-def _parse_tree(text: str) -> ast.expr:
-    """Python's parse tree of ``text`` (``ast.parse``: nothing is executed), or :class:`_Reject`."""
-    _scan(text)
-    lead = len(text) - len(text.lstrip())
-    if lead == len(text):
+    if not text.strip():
         raise _Reject(len(text) + 1, "empty formula")
-    line = text.translate(str.maketrans("\t\r\n", "   "))
-    try:
-        tree = ast.parse(line[lead:], mode="eval").body
+    lead = len(text) - len(text.lstrip())
+    try:  # one line (tabs and newlines are blanks), without the leading blanks
+        tree = ast.parse(text.translate(str.maketrans("\t\r\n", "   "))[lead:], mode="eval").body
     except SyntaxError as exc:
-        raise _syntax(text, (exc.offset or 0) + lead if exc.offset else 0) from None
-    except (RecursionError, MemoryError):
-        raise _Reject(1, f"nesting deeper than {MAX_DEPTH} levels") from None
-    for node in ast.walk(tree):  # columns in the original text
+        off = exc.offset + lead if exc.offset else 0
+        if not 1 <= off <= len(text):
+            raise _Reject(len(text) + 1, "unexpected end of formula", _OPERAND) from None
+        fn = re.search(r"[A-Za-z_]\w*$", text[: off - 1].rstrip())
+        if fn and fn.group() in FUNCTIONS:
+            raise _Reject(off, f"function {fn.group()!r} must be followed by '('") from None
+        raise _token(text, off - 1, names) from None
+    for node in ast.walk(tree):  # columns in ``text``
         if hasattr(node, "col_offset"):
-            node.col_offset += lead
-            node.end_col_offset += lead
+            node.col_offset, node.end_col_offset = node.col_offset + lead, node.end_col_offset + lead
     return tree
 
 
-def _check(tree: ast.expr, text: str, allowed: frozenset[str], allowed_text: str) -> None:
-    """Refuse every node outside the whitelist; report the leftmost problem."""
-    problems: list[_Reject] = []
-    stack: list[tuple[ast.AST, int, bool]] = [(tree, 0, False)]  # (node, nesting level, is callee)
-    while stack:
-        node, level, callee = stack.pop()
-        col = node.col_offset + 1
-        deeper = level + 1
-        if level + 1 > MAX_DEPTH:
-            problems.append(_Reject(col, f"nesting deeper than {MAX_DEPTH} levels"))
-            continue
-        if isinstance(node, ast.Constant):
-            seg = text[node.col_offset:node.end_col_offset]
-            if isinstance(node.value, str | bytes):
-                problems.append(_char(text, node.col_offset))
-            elif not _NUMBER.fullmatch(seg):
-                problems.append(_Reject(col, f"unexpected {seg!r}", _OPERAND))
-            elif not math.isfinite(float(seg)):
-                problems.append(_Reject(col, f"number {seg!r} is out of range"))
-        elif isinstance(node, ast.Name):
-            word = node.id
-            if callee and word not in FUNCTIONS and (word in allowed or word in _CONSTANTS):
-                problems.append(_Reject(text.index("(", node.end_col_offset) + 1, "unexpected '('",
-                                        f"{word!r} is not a function"))
-            elif not callee and word in FUNCTIONS:
-                problems.append(_Reject(node.end_col_offset + 1,
-                                        f"function {word!r} must be followed by '('", allowed_text))
-            elif word not in allowed and word not in _CONSTANTS and word not in FUNCTIONS:
-                what = "variable" if word in VARIABLES else "name"
-                problems.append(_Reject(col, f"variable {word!r} is not allowed in this formula"
-                                        if what == "variable" else f"unknown name {word!r}", allowed_text))
-        elif isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.UAdd | ast.USub):
-            stack.append((node.operand, deeper, False))
-        elif isinstance(node, ast.BinOp) and type(node.op) in _BINARY:
-            pow_ = isinstance(node.op, ast.Pow)
-            stack += [(node.left, level, False), (node.right, deeper if pow_ else level, False)]
-        elif isinstance(node, ast.BinOp):
-            sym = _OP_SYMBOL.get(type(node.op), "//")
-            i = text.index(sym, node.left.end_col_offset)
-            problems.append(_Reject(i + 2, "unexpected '/'", _OPERAND) if sym == "//" else _char(text, i))
-        elif isinstance(node, ast.Call):
-            stack.append((node.func, level, True))
-            if not isinstance(node.func, ast.Name):
-                problems.append(_Reject(text.index("(", node.func.end_col_offset) + 1, "unexpected '('",
-                                        _OPERATOR))
-            elif node.keywords:
-                problems.append(_char(text, text.index("=", node.keywords[0].col_offset)))
-            elif len(node.args) > 1:
-                problems.append(_char(text, text.index(",", node.args[0].end_col_offset)))
-            elif not node.args:
-                problems.append(_Reject(node.end_col_offset, "unexpected ')'", _OPERAND))
-            else:
-                stack.append((node.args[0], deeper, False))
-        elif isinstance(node, ast.Attribute | ast.Subscript):
-            ch = "." if isinstance(node, ast.Attribute) else "["
-            problems.append(_char(text, text.index(ch, node.value.end_col_offset)))
-            stack.append((node.value, level, False))
-        elif isinstance(node, ast.Tuple) and not node.elts:
-            problems.append(_Reject(node.end_col_offset, "unexpected ')'", _OPERAND))
-        elif isinstance(node, ast.Tuple):
-            problems.append(_char(text, text.index(",", node.elts[0].end_col_offset)))
-        elif isinstance(node, ast.IfExp):
-            i = text.index("if", node.body.end_col_offset)
-            problems.append(_Reject(i + 1, "unexpected name 'if'", _OPERATOR))
-        elif isinstance(node, ast.Lambda):
-            problems.append(_Reject(col, "unknown name 'lambda'", allowed_text))
-        elif isinstance(node, ast.Compare | ast.BoolOp):
-            first = node.left if isinstance(node, ast.Compare) else node.values[0]
-            i = first.end_col_offset
-            i += len(text[i:]) - len(text[i:].lstrip())
-            problems.append(_char(text, i))
-        else:  # lists, sets, dicts, comprehensions, f-strings, starred, walrus, await, ...
-            problems.append(_char(text, node.col_offset))
-    if problems:
-        raise min(problems, key=lambda p: p.col)
+def _check(node: ast.AST, text: str, allowed: frozenset[str], names: str, level: int = 0) -> list[_Reject]:
+    """Every problem of the tree outside the whitelist (the caller reports the leftmost)."""
+    if level >= MAX_DEPTH:
+        return [_Reject(node.col_offset + 1, _DEEP)]
+    after = lambda child, ch=None: (text.index(ch, child.end_col_offset) if ch else  # noqa: E731
+                                    re.compile(r"[\s)]*").match(text, child.end_col_offset).end())
+    if isinstance(node, ast.Constant):
+        seg = text[node.col_offset:node.end_col_offset]
+        if not _NUMBER.fullmatch(seg):
+            return [_token(text, node.col_offset, names)]
+        ok = math.isfinite(float(seg))
+        return [] if ok else [_Reject(node.col_offset + 1, f"number {seg!r} is out of range")]
+    if isinstance(node, ast.Name):
+        if node.id in FUNCTIONS:
+            return [_Reject(node.end_col_offset + 1, f"function {node.id!r} must be followed by '('", names)]
+        if node.id in allowed or node.id in _CONSTANTS:
+            return []
+        what = f"variable {node.id!r} is not allowed in this formula" if node.id in VARIABLES else \
+            f"unknown name {node.id!r}"
+        return [_Reject(node.col_offset + 1, what, names)]
+    if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.UAdd | ast.USub):
+        return _check(node.operand, text, allowed, names, level + 1)
+    if isinstance(node, ast.BinOp) and type(node.op) in _BINARY:
+        return (_check(node.left, text, allowed, names, level)
+                + _check(node.right, text, allowed, names, level + isinstance(node.op, ast.Pow)))
+    if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id in FUNCTIONS:
+        if node.keywords:
+            return [_token(text, text.index("=", node.keywords[0].col_offset))]
+        if len(node.args) != 1:
+            return [_token(text, after(node.args[0], ",") if node.args else node.end_col_offset - 1)]
+        return _check(node.args[0], text, allowed, names, level + 1)
+    if isinstance(node, ast.Call | ast.Attribute | ast.Subscript):  # report the '(' '.' '[' and the left part
+        child = node.func if isinstance(node, ast.Call) else node.value
+        ch = "(" if isinstance(node, ast.Call) else "." if isinstance(node, ast.Attribute) else "["
+        r = _token(text, after(child, ch))
+        if ch == "(" and isinstance(child, ast.Name):
+            r.hint = f"{child.id!r} is not a function"
+        return [r] + _check(child, text, allowed, names, level)
+    if isinstance(node, ast.Tuple):
+        return [_token(text, after(node.elts[0], ",") if node.elts else node.end_col_offset - 1)]
+    if isinstance(node, ast.BinOp | ast.Compare | ast.BoolOp | ast.IfExp | ast.NamedExpr):  # what follows
+        left = (node.values[0] if isinstance(node, ast.BoolOp) else node.body if isinstance(node, ast.IfExp)
+                else node.target if isinstance(node, ast.NamedExpr) else node.left)  # the left part
+        floor = isinstance(node, ast.BinOp) and isinstance(node.op, ast.FloorDiv)  # '//': the second '/'
+        return [_token(text, after(left) + floor, names)]
+    return [_token(text, node.col_offset, names)]  # lambda, lists, sets, dicts, comprehensions, ...
 
 
 def _compile(node: ast.expr, text: str) -> tuple[Evaluator, frozenset[str]]:
-    """Closures ``f(t, x)`` for a checked tree, and the variables used.  A subtree without
-    variables is evaluated once here (numpy float64 arithmetic, so not a bit changes)."""
-    if isinstance(node, ast.Constant):
-        value = np.float64(float(text[node.col_offset:node.end_col_offset]))
-        return (lambda t, x: value), frozenset()
-    if isinstance(node, ast.Name):
-        if node.id in _CONSTANTS:
-            value = np.float64(_CONSTANTS[node.id])
-            return (lambda t, x: value), frozenset()
+    """A closure ``f(t, x)`` for a checked tree, and the variables used.  A subtree without variables
+    is evaluated once here (the same numpy float64 operations, so not a bit changes)."""
+    if isinstance(node, ast.Name) and node.id in VARIABLES:
         return ((lambda t, x: t) if node.id == "t" else (lambda t, x: x)), frozenset({node.id})
+    if isinstance(node, ast.Name | ast.Constant):
+        value = np.float64(_CONSTANTS[node.id] if isinstance(node, ast.Name) else
+                           float(text[node.col_offset:node.end_col_offset]))
+        return (lambda t, x: value), frozenset()
     if isinstance(node, ast.UnaryOp):
         f, used = _compile(node.operand, text)
         ev = f if isinstance(node.op, ast.UAdd) else (lambda t, x: -f(t, x))
     elif isinstance(node, ast.Call):
-        fn, (g, used) = FUNCTIONS[node.func.id], _compile(node.args[0], text)
-        ev = lambda t, x: fn(g(t, x))  # noqa: E731
-    else:  # BinOp: flatten a left-associative chain of + - (or * /) into one loop
-        group = next((g for g in _CHAINS if isinstance(node.op, g)), (ast.Pow,))
-        terms = []
-        while isinstance(node, ast.BinOp) and isinstance(node.op, group):
-            terms.append((_BINARY[type(node.op)], node.right))
-            node = node.left
-            if group == (ast.Pow,):
-                break
-        f, used = _compile(node, text)
-        ops = []
-        for op, right in reversed(terms):
-            g, u = _compile(right, text)
-            if not used and not u and ops == []:  # fold a constant prefix: 0.1*pi*t -> 0.314...*t
-                with np.errstate(all="ignore"):
-                    f = _const(op(f(None, None), g(None, None)))
-                continue
-            ops.append((op, g))
-            used |= u
-        if not ops:
-            return f, used
-        ev = _chain(f, ops)
+        fn, (f, used) = FUNCTIONS[node.func.id], _compile(node.args[0], text)
+        ev = lambda t, x: fn(f(t, x))  # noqa: E731
+    else:
+        op, (f, u), (g, used) = _BINARY[type(node.op)], _compile(node.left, text), _compile(node.right, text)
+        used |= u
+        ev = lambda t, x: op(f(t, x), g(t, x))  # noqa: E731
     if used:
         return ev, used
     with np.errstate(all="ignore"):
         value = ev(None, None)
     return (lambda t, x: value), used
-
-
-def _const(value: Any) -> Evaluator:
-    return lambda t, x: value
-
-
-def _chain(f: Evaluator, ops: list[tuple[Callable[[Any, Any], Any], Evaluator]]) -> Evaluator:
-    if len(ops) == 1:
-        ((op, g),) = ops
-        return lambda t, x: op(f(t, x), g(t, x))
-
-    def run(t: Any, x: Any) -> Any:
-        acc = f(t, x)
-        for op, g in ops:
-            acc = op(acc, g(t, x))
-        return acc
-
-    return run
 
 
 # ------------------------------------------------------------------------------ Formula
@@ -391,10 +298,8 @@ class Formula:
                 return np.float64(value)
             return np.asarray(value, dtype=np.float64)
         if value is not None:
-            raise TypeError(
-                f"formula {self.name!r} does not take {var!r} "
-                f"(variables: {', '.join(sorted(self.variables)) or 'none'})"
-            )
+            raise TypeError(f"formula {self.name!r} does not take {var!r} "
+                            f"(variables: {', '.join(sorted(self.variables)) or 'none'})")
         return None
 
     def __call__(self, *, t: Any = None, x: Any = None) -> np.ndarray:
@@ -434,11 +339,8 @@ class Formula:
             try:
                 shape = np.broadcast_shapes(tv.shape, xv.shape)
             except ValueError:
-                raise FormulaError(
-                    f"formula {self.name!r}: cannot broadcast t (shape {tv.shape}) "
-                    f"with x (shape {xv.shape})",
-                    name=self.name,
-                ) from None
+                raise FormulaError(f"formula {self.name!r}: cannot broadcast t (shape {tv.shape}) "
+                                   f"with x (shape {xv.shape})", name=self.name) from None
         with np.errstate(all="ignore"):
             out = np.asarray(self._evaluate(tv, xv), dtype=np.float64)
         if not np.isfinite(out).all():
@@ -451,18 +353,13 @@ class Formula:
         full = np.broadcast_to(out, shape)
         flat = int(np.flatnonzero(~np.isfinite(full))[0])
         idx = np.unravel_index(flat, shape) if shape else ()
-        where = [
-            f"{var}={float(np.broadcast_to(val, shape)[idx])!r}"
-            for var, val in (("t", tv), ("x", xv))
-            if val is not None
-        ]
+        where = [f"{var}={float(np.broadcast_to(val, shape)[idx])!r}" for var, val in (("t", tv), ("x", xv))
+                 if val is not None]
         at = f" at {', '.join(where)}" if where else ""
         if shape:
             at += f" (index {tuple(int(i) for i in idx)})"
-        raise FormulaError(
-            f"formula {self.name!r}: '{self.source}' evaluates to {float(full[idx])}{at}",
-            name=self.name,
-        )
+        raise FormulaError(f"formula {self.name!r}: '{self.source}' evaluates to {float(full[idx])}{at}",
+                           name=self.name)
 
 
 def parse_formula(text: str, variables: Iterable[str], name: str = "formula") -> Formula:
@@ -492,18 +389,16 @@ def parse_formula(text: str, variables: Iterable[str], name: str = "formula") ->
     """
     allowed = _check_variables(variables)
     if not isinstance(text, str):
-        raise FormulaError(
-            f"formula {name!r} must be a string, got {type(text).__name__}", name=name
-        )
+        raise FormulaError(f"formula {name!r} must be a string, got {type(text).__name__}", name=name)
     if len(text) > MAX_LENGTH:
-        raise FormulaError(
-            f"formula {name!r} is too long ({len(text)} characters; at most {MAX_LENGTH})",
-            name=name,
-        )
-    names = [v for v in VARIABLES if v in allowed] + list(_CONSTANTS) + list(FUNCTIONS)
+        raise FormulaError(f"formula {name!r} is too long ({len(text)} characters; at most {MAX_LENGTH})",
+                           name=name)
+    names = "allowed: " + ", ".join([v for v in VARIABLES if v in allowed] + [*_CONSTANTS, *FUNCTIONS])
     try:
-        tree = _parse_tree(text)
-        _check(tree, text, allowed, "allowed: " + ", ".join(names))
+        tree = _parse_tree(text, names)
+        problems = _check(tree, text, allowed, names)
+        if problems:
+            raise min(problems, key=lambda p: p.col)
     except _Reject as r:
         msg = f"formula {name!r}: {r.problem} at column {r.col}" + (f" ({r.hint})" if r.hint else "")
         raise FormulaError(msg, name=name, column=r.col) from None
