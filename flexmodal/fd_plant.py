@@ -92,10 +92,11 @@ import scipy.sparse as sp
 from scipy.interpolate import CubicSpline
 
 from ._validate import check_int, check_real
-from .fd_config import PAPER_FD, FDConfig
+from .fd_config import PAPER_FD, FDSetup
 from .measurements import PAPER_SIGNALS, Measurements
 from .params import PAPER_BEAM, BeamParams
 from .sampling import SamplerMixin, StateLayout
+from .scenario import SolverSettings
 
 
 def _diag(v: np.ndarray) -> sp.csr_array:
@@ -171,8 +172,8 @@ class FDPlant(SamplerMixin):
     ----------
     params : BeamParams
         The physical parameters.
-    config : FDConfig
-        Space step, time step and integrator.
+    config : FDSetup
+        Space step and the shared :class:`flexmodal.scenario.SolverSettings` (integrator).
     n : int
         Number of cells ``L / dx`` (= number of free nodes).
     clamped : bool
@@ -181,7 +182,7 @@ class FDPlant(SamplerMixin):
     """
 
     params: BeamParams
-    config: FDConfig
+    config: FDSetup
     n: int
     clamped: bool = False
 
@@ -608,9 +609,9 @@ class FDPlant(SamplerMixin):
         every = check_int("every", every, lo=1)
         from .integrate import integrate  # the one integrator of the package (closed loop and studies)
 
-        cfg = self.config
+        cfg, solver = self.config, self.config.solver
         y0 = np.asarray(y0, dtype=float).copy()
-        if cfg.method == "solve_ivp":
+        if cfg.adaptive:
             if forcing is None:
                 fun = lambda t, y: self.linear_operator_sparse @ y  # noqa: E731
             else:
@@ -618,8 +619,8 @@ class FDPlant(SamplerMixin):
                     return self.rhs(y, *forcing(t, y))
             n_out = max(int(round(t_end / cfg.dt)), 1)
             t_eval = np.linspace(0.0, t_end, n_out + 1)
-            jac = self.linear_operator_sparse if cfg.ivp_method in ("Radau", "BDF", "LSODA") else None
-            out = integrate(fun, t_end, y0, t_eval, method=cfg.ivp_method, rtol=cfg.rtol, atol=cfg.atol,
+            jac = self.linear_operator_sparse if solver.method in ("Radau", "BDF", "LSODA") else None
+            out = integrate(fun, t_end, y0, t_eval, method=solver.method, rtol=solver.rtol, atol=solver.atol,
                             jac=jac)
             if out.status != "ok":
                 raise RuntimeError(f"time integration failed: {out.message}")
@@ -652,7 +653,7 @@ class FDPlant(SamplerMixin):
 
 
 def fd_plant(
-    params: BeamParams = PAPER_BEAM, config: FDConfig = PAPER_FD, *, clamped: bool = False
+    params: BeamParams = PAPER_BEAM, config: FDSetup = PAPER_FD, *, clamped: bool = False
 ) -> FDPlant:
     """Build the FD plant for ``params`` on the grid of ``config``.
 
@@ -660,8 +661,9 @@ def fd_plant(
     ----------
     params : BeamParams
         Physical parameters.
-    config : FDConfig
-        Grid, step and integrator (e.g. :data:`flexmodal.fd_config.PAPER_FD`).
+    config : FDSetup
+        Grid step and the shared solver settings, ``FDSetup(dx, SolverSettings(...))`` (e.g.
+        :data:`flexmodal.fd_config.PAPER_FD`; a scenario's is ``FDSetup(scenario.dx, scenario.solver)``).
     clamped : bool
         Lock the hub (theta_tt = 0).
 
@@ -672,11 +674,11 @@ def fd_plant(
     Raises
     ------
     ValueError
-        If ``L / dx`` is not an integer >= 4 (message names dx), or ``config.method`` is
+        If ``L / dx`` is not an integer >= 4 (message names dx), or the solver method is
         ``"rk4"`` and ``dt`` exceeds :meth:`FDPlant.stability_limit` (message names dt).
     """
-    if not isinstance(config, FDConfig):
-        raise ValueError(f"config must be an FDConfig, got {type(config).__name__}")
+    if not isinstance(config, FDSetup) or not isinstance(config.solver, SolverSettings):
+        raise ValueError(f"config must be an FDSetup(dx, SolverSettings), got {type(config).__name__}")
     n = grid_size(params.L, config.dx)
     plant = FDPlant(params, config, n, bool(clamped))
     if config.method == "rk4":

@@ -21,10 +21,10 @@ def _modal(scenario):
 
 
 def _fd(scenario):
-    from .fd_config import FDConfig
+    from .fd_config import FDSetup
     from .fd_plant import fd_plant
 
-    return fd_plant(scenario.beam, FDConfig.from_solver(scenario.dx, scenario.solver))
+    return fd_plant(scenario.beam, FDSetup(scenario.dx, scenario.solver))  # the scenario's one solver config
 
 
 #: Plant name -> builder ``scenario -> Plant``.

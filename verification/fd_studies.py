@@ -29,11 +29,12 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from flexmodal.fd_config import FDSetup
 from flexmodal.free_hub import free_hub_omegas
 from flexmodal.modes import clamped_modes
 from flexmodal.params import PAPER_BEAM, BeamParams
+from flexmodal.scenario import SolverSettings
 
-from .fd_config import FDConfig
 from .fd_plant import fd_plant, rk4_stability_estimate
 
 __all__ = [
@@ -75,7 +76,7 @@ def _plant(params: BeamParams, dx: float, dt: float | None = None, clamped: bool
     """A plant on grid dx; dt None means 'any stable step' (plant used for spectra only)."""
     if dt is None:
         dt = 0.5 * rk4_stability_estimate(params, dx)
-    return fd_plant(params, FDConfig(dx=dx, dt=dt), clamped=clamped)
+    return fd_plant(params, FDSetup(dx, SolverSettings(method="rk4", dt=dt)), clamped=clamped)
 
 
 def frequency_convergence(
@@ -114,7 +115,7 @@ def _drift(plant, t_end: float, w_tip: float) -> tuple[float, float]:
     """(relative energy change at t_end, relative FD-vs-exact initial energy)."""
     p = plant.params
     y0 = plant.initial_state(0.0, 0.0, w0=tip_load_shape(p, w_tip))
-    n_steps = int(round(t_end / plant.config.dt))
+    n_steps = int(round(t_end / plant.config.solver.dt))
     _, Y = plant.simulate(y0, t_end, every=n_steps)
     E = plant.energy(Y)
     exact = 1.5 * p.EI * w_tip**2 / p.L**3
@@ -170,9 +171,10 @@ def ivp_cost(
     """
     ref = _plant(params, dx, 0.1 * _plant(params, dx).stability_limit())
     y0 = ref.initial_state(0.0, 0.0, w0=tip_load_shape(params, w_tip))
-    n_steps = int(round(t_end / ref.config.dt))
-    _, Yr = ref.simulate(y0, n_steps * ref.config.dt, every=n_steps)
-    t_end = n_steps * ref.config.dt
+    dt = ref.config.solver.dt
+    n_steps = int(round(t_end / dt))
+    _, Yr = ref.simulate(y0, n_steps * dt, every=n_steps)
+    t_end = n_steps * dt
     A = ref.linear_operator_sparse
     out: dict[str, list] = {k: [] for k in ("method", "nfev", "n_steps", "seconds", "drift", "tip_err")}
     for m in methods:
