@@ -217,7 +217,7 @@ class ClosedLoop:
     def evaluate_many(self, t: np.ndarray, Y: np.ndarray) -> Evaluation:
         """:meth:`evaluate` for many samples at once (no state derivative): t (n_t,), Y (n_t, n_states).
 
-        The same laws, and the same theta'' solution (:meth:`_close`), on batched readings (scalars
+        The same laws and the same theta'' solution (one private code path), on batched readings (scalars
         as (n_t, 1) columns, fields (n_t, n_nodes)).
         """
         c, ns = self.controller, self.ns
