@@ -29,9 +29,10 @@ class Bounds:
         Human-readable formula of B3 (kept in results and scenario files).
     """
 
-    B1: float
-    B2: float
-    B3: Callable[[np.ndarray], np.ndarray] = field(repr=False)
+    B1: float = field(metadata={"doc": "rad, bound on |theta - theta_d|, > 0"})
+    B2: float = field(metadata={"doc": "m, bound on |w(L)|, > 0"})
+    B3: Callable[[np.ndarray], np.ndarray] = field(repr=False, metadata={
+        "doc": "m, bound on |w(x)|, formula in x, > 0 on (0, L]", "formula": ("x",)})
     B3_source: str = ""
 
     def __post_init__(self) -> None:

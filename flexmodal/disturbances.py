@@ -27,9 +27,12 @@ class Disturbances:
         Formula text of each (for results and scenario files).
     """
 
-    d0: Callable[[float], float] = field(repr=False)
-    dL: Callable[[float], float] = field(repr=False)
-    d: Callable[[np.ndarray, float], np.ndarray] = field(repr=False)
+    d0: Callable[[float], float] = field(repr=False, metadata={
+        "doc": "N m, hub torque disturbance, formula in t", "formula": ("t",)})
+    dL: Callable[[float], float] = field(repr=False, metadata={
+        "doc": "N, tip force disturbance, formula in t", "formula": ("t",)})
+    d: Callable[[np.ndarray, float], np.ndarray] = field(repr=False, metadata={
+        "doc": "N/m, distributed disturbance, formula in x and t", "formula": ("x", "t")})
     sources: dict[str, str] = field(default_factory=dict)
 
     def at(self, t: float, x: np.ndarray) -> tuple[float, float, np.ndarray]:

@@ -41,16 +41,20 @@ class InitialConditions:
     estimates start at ``d0_hat``, ``dL_hat`` and ``d_hat`` (paper: 0).
     """
 
-    theta: float = 0.2
-    theta_dot: float = 0.0
-    w0: Callable[[np.ndarray], np.ndarray] | None = field(default=None, repr=False)
-    w_t0: Callable[[np.ndarray], np.ndarray] | None = field(default=None, repr=False)
-    d0_hat: float = 0.0
-    dL_hat: float = 0.0
-    d_hat: float = 0.0
+    theta: float = field(default=0.2, metadata={"doc": "rad, joint angle theta(0)"})
+    theta_dot: float = field(default=0.0, metadata={"doc": "rad/s, joint rate"})
+    w0: Callable[[np.ndarray], np.ndarray] | None = field(default=None, repr=False, metadata={
+        "doc": "m, deflection w(x, 0), formula in x", "formula": ("x",), "optional": True})
+    w_t0: Callable[[np.ndarray], np.ndarray] | None = field(default=None, repr=False, metadata={
+        "doc": "m/s, deflection rate w_t(x, 0), formula in x", "formula": ("x",), "optional": True})
+    w0_modes: tuple[float, ...] = field(default=(), metadata={
+        "doc": "m, w(x, 0) as peak amplitudes of the clamped tip-mass modes (instead of w0)"})
+    w_t0_modes: tuple[float, ...] = field(default=(), metadata={
+        "doc": "m/s, w_t(x, 0) as modal peak amplitudes (instead of w_t0)"})
+    d0_hat: float = field(default=0.0, metadata={"doc": "N m, observer estimate of d0 at t = 0"})
+    dL_hat: float = field(default=0.0, metadata={"doc": "N, observer estimate of dL at t = 0"})
+    d_hat: float = field(default=0.0, metadata={"doc": "N/m, observer estimate of d (uniform) at t = 0"})
     sources: dict[str, str] = field(default_factory=dict)
-    w0_modes: tuple[float, ...] = ()
-    w_t0_modes: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
         for name in ("theta", "theta_dot", "d0_hat", "dL_hat", "d_hat"):
@@ -185,14 +189,17 @@ class Scenario:
     bounds: Bounds = field(default_factory=paper_bounds)
     disturbances: Disturbances = field(default_factory=paper_disturbances)
     initial: InitialConditions = field(default_factory=InitialConditions)
-    theta_d: float = 0.5
-    t_final: float = 20.0
-    n_modes: int = 8
-    plant: str = "modal"
-    dx: float = 0.1
-    theta_ddot: str = "true"
+    # the [simulation] keys of a scenario file are the fields with a "doc" (scenario_file.keys_of)
+    name: str = field(default="custom", metadata={"doc": "label of the scenario (kept in results)"})
+    theta_d: float = field(default=0.5, metadata={"doc": "rad, desired joint angle"})
+    t_final: float = field(default=20.0, metadata={"doc": "s, horizon, > 0"})
+    plant: str = field(default="modal", metadata={
+        "doc": '"modal" (Galerkin, n_modes) or "fd" (finite differences, dx)'})
+    n_modes: int = field(default=8, metadata={"doc": "modes of the modal plant, 1..400"})
+    dx: float = field(default=0.1, metadata={"doc": "m, grid step of the fd plant, > 0"})
+    theta_ddot: str = field(default="true", metadata={
+        "doc": '"true" (exact joint acceleration) or "estimate" (causal, eq. 1)'})
     solver: SolverSettings = field(default_factory=SolverSettings)
-    name: str = "custom"
     controller: str = "paper"
     sensors: SensorSettings = field(default_factory=SensorSettings)
     actuators: ActuatorSettings = field(default_factory=ActuatorSettings)

@@ -9,7 +9,10 @@ controllers were plug-ins have a ``[gains]`` section instead: it is read as the 
 selected controller (the paper's), so they load and run unchanged.  Every key is optional: a missing key takes
 the value of the paper's section 5 (:func:`~flexmodal.scenario.paper_scenario`), and a
 missing ``name`` is ``"custom"``.  ``flexmodal scenario show paper`` prints a complete file
-with the unit of every key.
+with the unit of every key.  The format (:data:`SECTIONS`) is derived from the dataclasses: a
+section's keys are its dataclass's fields (for ``[simulation]``, ``[bounds]``, ``[disturbances]``
+and ``[initial]`` those with a ``metadata["doc"]``), typed by their annotation, commented by
+``metadata["doc"]``, formulas in the variables ``metadata["formula"]`` (see :func:`keys_of`).
 
 Formulas (``bounds.B3``, ``disturbances.*``, ``initial.w0``, ``initial.w_t0``) are strings
 in the restricted language of :mod:`flexmodal.formula` (never ``eval``); a plain number is
@@ -42,9 +45,9 @@ from typing import Any
 
 import numpy as np
 
-from .bounds import paper_bounds
+from .bounds import Bounds, paper_bounds
 from .controllers import get_controller
-from .disturbances import paper_disturbances
+from .disturbances import Disturbances, paper_disturbances
 from .formula import Formula, FormulaError, constant, parse_formula
 from .params import PAPER_BEAM
 from .scenario import InitialConditions, Scenario, SolverSettings
@@ -68,49 +71,7 @@ class _Key:
 _NUM, _INT, _STR, _NUMS = "number", "integer", "string", "numbers"
 
 
-def _formula(variables: tuple[str, ...], doc: str, optional: bool = False) -> _Key:
-    return _Key("formula", doc, variables, optional)
-
-
-#: The format: section -> key -> description, in the order written by :func:`dump_scenario`.
-SECTIONS: dict[str, dict[str, _Key]] = {
-    "simulation": {
-        "name": _Key(_STR, "label of the scenario (kept in results)"),
-        "theta_d": _Key(_NUM, "rad, desired joint angle"),
-        "t_final": _Key(_NUM, "s, horizon, > 0"),
-        "plant": _Key(_STR, '"modal" (Galerkin, n_modes) or "fd" (finite differences, dx)'),
-        "n_modes": _Key(_INT, "modes of the modal plant, 1..400"),
-        "dx": _Key(_NUM, "m, grid step of the fd plant, > 0"),
-        "theta_ddot": _Key(_STR, '"true" (exact joint acceleration) or "estimate" (causal, eq. 1)'),
-    },
-    "beam": {},  # from BeamParams fields (see keys_of)
-    "controller": {},  # filled below from the paper controller's Gains (see gains_keys)
-    "bounds": {
-        "B1": _Key(_NUM, "rad, bound on |theta - theta_d|, > 0"),
-        "B2": _Key(_NUM, "m, bound on |w(L)|, > 0"),
-        "B3": _formula(("x",), "m, bound on |w(x)|, formula in x, > 0 on (0, L]"),
-    },
-    "disturbances": {
-        "d0": _formula(("t",), "N m, hub torque disturbance, formula in t"),
-        "dL": _formula(("t",), "N, tip force disturbance, formula in t"),
-        "d": _formula(("x", "t"), "N/m, distributed disturbance, formula in x and t"),
-    },
-    "initial": {
-        "theta": _Key(_NUM, "rad, joint angle theta(0)"),
-        "theta_dot": _Key(_NUM, "rad/s, joint rate"),
-        "w0": _formula(("x",), "m, deflection w(x, 0), formula in x", optional=True),
-        "w_t0": _formula(("x",), "m/s, deflection rate w_t(x, 0), formula in x", optional=True),
-        "w0_modes": _Key(_NUMS, "m, w(x, 0) as peak amplitudes of the clamped tip-mass modes "
-                                "(instead of w0)"),
-        "w_t0_modes": _Key(_NUMS, "m/s, w_t(x, 0) as modal peak amplitudes (instead of w_t0)"),
-        "d0_hat": _Key(_NUM, "N m, observer estimate of d0 at t = 0"),
-        "dL_hat": _Key(_NUM, "N, observer estimate of dL at t = 0"),
-        "d_hat": _Key(_NUM, "N/m, observer estimate of d (uniform) at t = 0"),
-    },
-    "solver": {},  # from SolverSettings fields (see keys_of)
-}
-
-_KINDS = {"float": _NUM, "int": _INT, "str": _STR}
+_KINDS = {"float": _NUM, "int": _INT, "str": _STR, "tuple": _NUMS}
 
 
 def gains_keys(kind: str = "paper") -> dict[str, _Key]:
@@ -121,22 +82,36 @@ def gains_keys(kind: str = "paper") -> dict[str, _Key]:
     return {**keys, **keys_of(get_controller(kind).Gains)}
 
 
-def keys_of(cls: type) -> dict[str, _Key]:
-    """The keys of a frozen dataclass section: one per field, type from the annotation, comment from
-    ``metadata["doc"]``, ``metadata["optional"]`` for fields that may be unset (None)."""
+def keys_of(cls: type, documented_only: bool = False) -> dict[str, _Key]:
+    """The keys of a frozen dataclass section, in field order: one per field (with ``documented_only``,
+    per field with a ``metadata["doc"]``); the type from the annotation (float, int, str, tuple of
+    floats), the comment from ``metadata["doc"]``, a formula in the variables ``metadata["formula"]``,
+    ``metadata["optional"]`` for fields that may be unset (None)."""
     from dataclasses import fields
 
     out = {}
     for f in fields(cls):
+        if documented_only and "doc" not in f.metadata:
+            continue
         typ = f.type if isinstance(f.type, str) else getattr(f.type, "__name__", "")
-        kind = _KINDS.get(typ.split("|")[0].strip(), _NUM)
-        out[f.name] = _Key(kind, f.metadata.get("doc", ""), optional=bool(f.metadata.get("optional")))
+        kind = "formula" if "formula" in f.metadata else _KINDS.get(typ.split("|")[0].split("[")[0].strip(),
+                                                                     _NUM)
+        out[f.name] = _Key(kind, f.metadata.get("doc", ""), tuple(f.metadata.get("formula", ())),
+                           bool(f.metadata.get("optional")))
     return out
 
 
-SECTIONS["beam"] = keys_of(PAPER_BEAM.__class__)
-SECTIONS["solver"] = keys_of(SolverSettings)
-SECTIONS["controller"] = gains_keys("paper")
+#: The format: section -> key -> description, in the order written by :func:`dump_scenario`; every
+#: section from its dataclass (``[simulation]``: the documented scalar fields of :class:`Scenario`).
+SECTIONS: dict[str, dict[str, _Key]] = {
+    "simulation": keys_of(Scenario, documented_only=True),
+    "beam": keys_of(PAPER_BEAM.__class__),
+    "controller": gains_keys("paper"),
+    "bounds": keys_of(Bounds, documented_only=True),
+    "disturbances": keys_of(Disturbances, documented_only=True),
+    "initial": keys_of(InitialConditions, documented_only=True),
+    "solver": keys_of(SolverSettings),
+}
 #: The pre-plug-in ``[gains]`` section (still read: the gains of the selected controller).
 LEGACY_GAINS = "gains"
 
@@ -530,28 +505,24 @@ def _line(assignment: str, comment: str) -> str:
 def _values_of(sc: Scenario) -> dict[str, dict[str, Any]]:
     """Section -> key -> value (str for formulas, None for unset) of a scenario."""
     ini, dist = sc.initial, sc.disturbances
-    out: dict[str, dict[str, Any]] = {
-        "simulation": {k: getattr(sc, k) for k in SECTIONS["simulation"]},
-        "beam": sc.beam.to_dict(),
-        "controller": {"kind": sc.controller, **asdict(sc.gains)},
-        "bounds": {"B1": sc.bounds.B1, "B2": sc.bounds.B2,
-                   "B3": _source("bounds.B3", sc.bounds.B3, sc.bounds.B3_source or None)},
-        "disturbances": {},
-        "initial": {k: getattr(ini, k) for k in ("theta", "theta_dot", "d0_hat", "dL_hat", "d_hat",
-                                                 "w0_modes", "w_t0_modes")},
-        "solver": {k: getattr(sc.solver, k) for k in SECTIONS["solver"]},
-    }
-    for field, keys in ((dist.sources, ("d0", "dL", "d")), (ini.sources, ("w0", "w_t0"))):
-        extra = sorted(set(field) - set(keys))
+    for sources, section in ((dist.sources, "disturbances"), (ini.sources, "initial")):
+        extra = sorted(set(sources) - {k for k, spec in SECTIONS[section].items() if spec.kind == "formula"})
         if extra:
             raise ValueError(f"cannot write sources {extra}: not keys of the scenario format")
-    for key in ("d0", "dL", "d"):
-        out["disturbances"][key] = _source(f"disturbances.{key}", getattr(dist, key), dist.sources.get(key))
-    for key in ("w0", "w_t0"):
-        fun, src = getattr(ini, key), ini.sources.get(key)
-        if fun is None and src is not None:
-            raise ValueError(f"cannot write 'initial.{key}': it has a source {src!r} but no function")
-        out["initial"][key] = None if fun is None else _source(f"initial.{key}", fun, src)
+    out: dict[str, dict[str, Any]] = {"beam": sc.beam.to_dict(),
+                                      "controller": {"kind": sc.controller, **asdict(sc.gains)}}
+    b3 = {"B3": sc.bounds.B3_source or None}
+    for section, obj, sources in (("simulation", sc, {}), ("bounds", sc.bounds, b3), ("disturbances", dist,
+                                  dist.sources), ("initial", ini, ini.sources), ("solver", sc.solver, {})):
+        out[section] = {}
+        for key, spec in SECTIONS[section].items():
+            value, label = getattr(obj, key), f"{section}.{key}"
+            if spec.kind == "formula":
+                if value is None and sources.get(key) is not None:
+                    raise ValueError(f"cannot write '{label}': it has a source {sources[key]!r} but no "
+                                     "function")
+                value = None if value is None else _source(label, value, sources.get(key))
+            out[section][key] = value
     return out
 
 

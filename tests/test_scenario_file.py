@@ -305,3 +305,60 @@ def test_modal_amplitude_errors(text, words):
         parse_scenario(text, "s.toml")
     for w in words:
         assert w in str(exc.value)
+
+
+# ---- the schema comes from the dataclasses ---------------------------------------------------------------
+def _sections(text: str) -> dict[str, str]:
+    out, name = {}, "header"
+    for line in text.splitlines():
+        if line.startswith("["):
+            name = line.strip("[]")
+        out[name] = out.get(name, "") + line + "\n"
+    return out
+
+
+def test_derived_schema_writes_the_hand_listed_sections_of_before():
+    """tests/data/paper_scenario_5a4de10.toml is `flexmodal scenario show paper` of 5a4de10, when
+    [simulation], [bounds], [disturbances] and [initial] were listed by hand: the sections derived
+    from the dataclass fields and their metadata are the same text, key for key and comment for comment."""
+    old = _sections((Path(__file__).parent / "data" / "paper_scenario_5a4de10.toml").read_text())
+    new = _sections(dump_scenario(paper_scenario()))
+    for section in ("header", "simulation", "beam", "controller", "bounds", "disturbances", "initial",
+                    "solver"):
+        assert new[section] == old[section], section
+    assert parse_scenario("".join(old.values())).to_dict() == paper_scenario().to_dict()
+
+
+def test_a_documented_field_is_a_key():
+    from dataclasses import dataclass, field
+
+    from flexmodal.scenario_file import keys_of
+
+    @dataclass(frozen=True)
+    class Section:
+        a: float = field(default=1.0, metadata={"doc": "m, a length"})
+        n: int = field(default=2, metadata={"doc": "a count"})
+        f: object = field(default=None, metadata={"doc": "N, a force", "formula": ("t",), "optional": True})
+        v: tuple[float, ...] = field(default=(), metadata={"doc": "m, amplitudes"})
+        hidden: str = ""  # no doc: not a key of the file
+
+    keys = keys_of(Section, documented_only=True)
+    assert list(keys) == ["a", "n", "f", "v"]
+    assert [(k.kind, k.variables, k.optional) for k in keys.values()] == [
+        ("number", (), False), ("integer", (), False), ("formula", ("t",), True), ("numbers", (), False)]
+    assert keys["f"].doc == "N, a force"
+    from flexmodal.bounds import Bounds
+    from flexmodal.disturbances import Disturbances
+
+    for section, cls in (("bounds", Bounds), ("disturbances", Disturbances), ("initial", InitialConditions)):
+        assert SECTIONS[section] == keys_of(cls, documented_only=True)
+
+
+def test_unknown_key_still_names_the_derived_keys():
+    with pytest.raises(ValueError, match=r"unknown key 'bounds\.B4' \(allowed: B1, B2, B3\)"):
+        parse_scenario("[bounds]\nB4 = 1.0\n", "s.toml")
+    with pytest.raises(ValueError, match=r"unknown key 'initial\.w1' \(allowed: theta, theta_dot, w0, w_t0, "
+                                         r"w0_modes, w_t0_modes, d0_hat, dL_hat, d_hat\)"):
+        parse_scenario("[initial]\nw1 = 1.0\n", "s.toml")
+    with pytest.raises(ValueError, match=r"'disturbances\.d0': formula error: variable 'x' is not allowed"):
+        parse_scenario('[disturbances]\nd0 = "x"\n', "s.toml")
