@@ -105,8 +105,8 @@ def stability_table(params: BeamParams = PAPER_BEAM, dxs=DX_STUDY) -> dict[str, 
     plants = [_plant(params, dx) for dx in dxs]
     return {
         "dx": dxs,
-        "omega_max": np.array([p.omega_max for p in plants]),
-        "dt_limit": np.array([p.stability_limit("rk4") for p in plants]),
+        "omega_max": np.array([plant.omega_max for plant in plants]),
+        "dt_limit": np.array([plant.stability_limit("rk4") for plant in plants]),
         "dt_estimate": np.array([rk4_stability_estimate(params, dx) for dx in dxs]),
     }
 
