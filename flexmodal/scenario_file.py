@@ -12,7 +12,7 @@ missing ``name`` is ``"custom"``.  ``flexmodal scenario show paper`` prints a co
 with the unit of every key.  The format (:data:`SECTIONS`) is derived from the dataclasses: a
 section's keys are its dataclass's fields (for ``[simulation]``, ``[bounds]``, ``[disturbances]``
 and ``[initial]`` those with a ``metadata["doc"]``), typed by their annotation, commented by
-``metadata["doc"]``, formulas in the variables ``metadata["formula"]`` (see :func:`keys_of`).
+``metadata["doc"]``, formulas in the variables ``metadata["formula"]`` (see ``keys_of``).
 
 Formulas (``bounds.B3``, ``disturbances.*``, ``initial.w0``, ``initial.w_t0``) are strings
 in the restricted language of :mod:`flexmodal.formula` (never ``eval``); a plain number is
