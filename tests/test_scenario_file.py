@@ -320,12 +320,17 @@ def _sections(text: str) -> dict[str, str]:
 def test_derived_schema_writes_the_hand_listed_sections_of_before():
     """tests/data/paper_scenario_5a4de10.toml is `flexmodal scenario show paper` of 5a4de10, when
     [simulation], [bounds], [disturbances] and [initial] were listed by hand: the sections derived
-    from the dataclass fields and their metadata are the same text, key for key and comment for comment."""
+    from the dataclass fields and their metadata are the same text, key for key and comment for comment.
+    [solver] (derived already then) has since gained the method "etd4" and the key divergence_limit, so
+    there only the old keys' lines are held (each still written, same value and comment)."""
     old = _sections((Path(__file__).parent / "data" / "paper_scenario_5a4de10.toml").read_text())
     new = _sections(dump_scenario(paper_scenario()))
-    for section in ("header", "simulation", "beam", "controller", "bounds", "disturbances", "initial",
-                    "solver"):
+    for section in ("header", "simulation", "beam", "controller", "bounds", "disturbances", "initial"):
         assert new[section] == old[section], section
+    new_solver = new["solver"].splitlines()
+    for line in old["solver"].splitlines():
+        if not line.startswith("method "):  # its comment lists the methods, which grew by "etd4"
+            assert line in new_solver, line
     assert parse_scenario("".join(old.values())).to_dict() == paper_scenario().to_dict()
 
 
