@@ -7,9 +7,9 @@ import json
 import pytest
 from test_sweep_run import SHORT_SPEC
 
+from flexmodal.blas_threads import blas_thread_counts, loaded_openblas
 from flexmodal.cli import main
 from flexmodal.sweep import parse_spec, run_sweep
-from flexmodal.sweep.blas import blas_thread_counts, loaded_openblas
 from flexmodal.sweep.executors import InProcess, ProcessPool
 
 pytest.importorskip("numba")

@@ -4,7 +4,7 @@ Every executor implements :class:`Executor`: :meth:`Executor.prepare` runs a war
 runs will execute, :meth:`Executor.map_unordered` yields the results of ``fn(task)`` as they
 finish (in any order), and :meth:`Executor.close` releases the workers; after an interruption
 (``KeyboardInterrupt``) it drops the runs still in flight.  Every local worker runs with one
-BLAS thread (:mod:`flexmodal.sweep.blas`: with as many workers as cores, more threads only
+BLAS thread (:mod:`flexmodal.blas_threads`: with as many workers as cores, more threads only
 compete for the cores).
 
 * :class:`InProcess` (``--workers 1``): one run after another in this process, for debugging
@@ -76,7 +76,7 @@ class InProcess:
     def map_unordered(self, fn: Callable[[Any], Any], tasks: Iterable[Any]) -> Iterator[Any]:
         """Yield ``fn(task)`` for every task, in the order of ``tasks`` (one at a time, here).
 
-        The runs execute with one BLAS thread (:func:`flexmodal.sweep.blas.blas_threads`); the
+        The runs execute with one BLAS thread (:func:`flexmodal.blas_threads.blas_threads`); the
         previous count is restored when the iteration ends.
 
         Parameters
@@ -91,7 +91,7 @@ class InProcess:
         object
             ``fn(task)``; an exception of ``fn`` propagates.
         """
-        from .blas import blas_threads
+        from ..blas_threads import blas_threads
 
         with blas_threads(1):
             for task in tasks:
@@ -104,7 +104,7 @@ class InProcess:
 
 def _init_worker(prepare: Callable[[], Any] | None) -> None:
     """A pool worker's initializer: Ctrl-C is the driver's, one BLAS thread, then the warm-up."""
-    from .blas import limit_blas_threads
+    from ..blas_threads import limit_blas_threads
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     limit_blas_threads(1)

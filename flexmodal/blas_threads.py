@@ -1,4 +1,4 @@
-"""One BLAS thread per sweep worker: no oversubscribed cores, no spinning helper threads.
+"""One BLAS thread for sweep workers and compiled runs: no oversubscribed cores, no spinning helper threads.
 
 A sweep's runs do small linear algebra (matrices of order about 2N + 6), where a multi-threaded
 BLAS only costs: OpenBLAS starts ``cores - 1`` helper threads per library (numpy and scipy each
