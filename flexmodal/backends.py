@@ -48,6 +48,8 @@ def barrier_log(e, B) -> np.ndarray:
     B = np.asarray(B, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore"):
         lam = np.log(2.0) - np.log1p(-(e * e) / (B * B))
+    if B.size and B.min() > 0.0:  # no clamped-root node: nothing to mask (as in barrier_terms)
+        return lam
     return np.where((B == 0.0) & (e == 0.0), _LN2, lam)
 
 

@@ -173,8 +173,11 @@ class PaperController(Controller):
             B1=sc.bounds.B1, B2=sc.bounds.B2, B3=self.B3_nodes, d0_tilde=out["d0_tilde"],
             dL_tilde=out["dL_tilde"], d_tilde=out["d_tilde"]))
         B3_out = sc.bounds.B3_at(sig["x_out"])
-        out["margin_B3_nodes"] = self.B3_nodes[None, :] - np.abs(s.w)
-        out["margin_B3_out"] = B3_out[None, :] - np.abs(sig["w"])
+        # B - |w|, written into the |w| arrays (one temporary fewer each; the same numbers)
+        m3 = np.abs(s.w)
+        out["margin_B3_nodes"] = np.subtract(self.B3_nodes[None, :], m3, out=m3)
+        m3 = np.abs(sig["w"])
+        out["margin_B3_out"] = np.subtract(B3_out[None, :], m3, out=m3)
         out["margin_B1"] = sc.bounds.B1 - np.abs(sig["theta"] - sc.theta_d)
         out["margin_B2"] = sc.bounds.B2 - np.abs(sig["w_tip"])
         out["margin_B3"] = np.minimum(out["margin_B3_nodes"].min(axis=1),
