@@ -30,7 +30,7 @@ from . import _cache
 from . import _generated_paper as gen
 from .model import DIST_CONSTANT, DIST_PAPER, IV_DIST, IV_EST, IV_FLOATS, IV_NQ, IV_NS, IV_OPS, IV_THDD, PAR
 
-__all__ = ["zero", "copy", "csr_matvec", "row_value", "work_arrays", "work_parts", "evaluate",
+__all__ = ["zero", "copy", "runtime_int", "csr_matvec", "row_value", "work_arrays", "work_parts", "evaluate",
            "closed_loop_rhs", "margins", "all_finite", "sample_signals", "set_callback", "WORK_SIZE_FIXED"]
 
 _cache.ensure_fresh()
@@ -84,6 +84,13 @@ def copy(src, dst):
     """``dst[:] = src`` (same sizes) as a loop."""
     for i in range(src.size):
         dst[i] = src[i]
+
+
+@_inline
+def runtime_int(iv, k):
+    """``k`` typed as a plain int64 (``iv[0] * 0 + k``): a literal integer argument makes numba compile
+    the callee once per value (``csr_matvec`` once per operator, the monitor chain once per method)."""
+    return iv[0] * 0 + k
 
 
 @_jit
@@ -188,7 +195,7 @@ def evaluate(t, Y, iv, fv, w, out):
     estimate = iv[IV_EST] != 0
     meas, f, uf, dh, dd, sv = _work(w, nq)
     zero(meas, meas.size)
-    csr_matvec(iv, fv, 2, Y, meas)
+    csr_matvec(iv, fv, runtime_int(iv, 2), Y, meas)
     iw, iw4, iwt = 1, 1 + nq, 5 + 2 * nq
     theta, theta_dot = meas[0], meas[4 + 2 * nq]
     wL, wtL, wxx0, wxxxL = meas[1 + 2 * nq], meas[5 + 3 * nq], meas[2 + 2 * nq], meas[3 + 2 * nq]
@@ -214,8 +221,8 @@ def evaluate(t, Y, iv, fv, w, out):
         f[2 + i] = uf[i] + dd[i]
     if full:
         zero(out, ns)
-        csr_matvec(iv, fv, 0, Y, out)
-        csr_matvec(iv, fv, 1, f, out)
+        csr_matvec(iv, fv, runtime_int(iv, 0), Y, out)
+        csr_matvec(iv, fv, runtime_int(iv, 1), f, out)
     if not estimate:
         i_thdd = iv[IV_THDD]
         if full:
@@ -264,7 +271,7 @@ def margins(Y, iv, fv, w, g):
     B3s = fv[iv[IV_FLOATS + 1]:iv[IV_FLOATS + 1] + nq]
     meas = w[:6 + 3 * nq]
     zero(meas, meas.size)
-    csr_matvec(iv, fv, 2, Y, meas)
+    csr_matvec(iv, fv, runtime_int(iv, 2), Y, meas)
     g[0] = (p[B1] - abs(meas[0] - p[THD])) / p[B1] - p[TOL]
     g[1] = (p[B2] - abs(meas[1 + 2 * nq])) / p[B2] - p[TOL]
     m3 = 1.0

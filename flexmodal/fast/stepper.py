@@ -24,7 +24,7 @@ import numba
 import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
-from .kernels import all_finite, copy, evaluate, margins, sample_signals, work_arrays
+from .kernels import all_finite, copy, evaluate, margins, runtime_int, sample_signals, work_arrays
 
 __all__ = ["dop853", "rk4", "DOP853_TABLES", "OK", "BARRIER", "NON_FINITE", "FAILED",
            "NON_FINITE_AT_START"]
@@ -376,7 +376,8 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
             _combine(K, D[q], 16, acc)
             for j in range(n):
                 F[3 + q, j] = h * acc[j]
-        k = _after_step(0, t_old, t, F, y_old, h, y, iv, fv, w, g, tmp, t_eval, k, out_t, out_Y, st, ff)
+        kind = runtime_int(iv, 0)  # DOP853's dense output (one compiled monitor chain for both methods)
+        k = _after_step(kind, t_old, t, F, y_old, h, y, iv, fv, w, g, tmp, t_eval, k, out_t, out_Y, st, ff)
         if st[1] == BARRIER:
             return
 
@@ -451,7 +452,8 @@ def _rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y):
         copy(y1, H[1])
         copy(R[0], H[2])
         copy(R[4], H[3])
-        k = _after_step(1, t_old, t, H, y, h, y1, iv, fv, w, g, tmp, t_eval, k, out_t, out_Y, st, ff)
+        kind = runtime_int(iv, 1)  # Hermite dense output
+        k = _after_step(kind, t_old, t, H, y, h, y1, iv, fv, w, g, tmp, t_eval, k, out_t, out_Y, st, ff)
         if st[1] == BARRIER:
             return
         copy(y1, y)
