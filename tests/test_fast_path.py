@@ -323,3 +323,64 @@ def test_fast_path_limits_blas_to_one_thread_only_inside():
         inside = counts()
     assert inside and set(inside) == {1}
     assert counts() == before
+
+
+def test_result_signals_are_the_direct_formulas_bit_for_bit():
+    """The paper controller's margins and Lyapunov parts (computed with fewer temporaries since
+    branch s3-speed2) equal the plain expressions of the previous code exactly (same operations),
+    on random samples with strided node readings as the fast path hands them over."""
+    from flexmodal.backends import barrier_log
+    from flexmodal.controllers.paper import Estimates
+    from flexmodal.lyapunov import lyapunov_parts
+    from flexmodal.measurements import Measurements
+
+    sc = paper_scenario(n_modes=6)
+    loop = ClosedLoop(build_plant(sc), sc)
+    c, nq, nt = loop.controller, loop.nq, 300
+    rng = np.random.default_rng(11)
+    x_out = np.linspace(0.0, sc.beam.L, 21)
+    B3_out = sc.bounds.B3_at(x_out)
+    block = rng.uniform(-0.4, 0.4, (nt, 3 * nq)) * np.concatenate([c.B3_nodes] * 3)  # inside B3
+    w, w_t = block[:, :nq], block[:, nq:2 * nq]  # strided views, as the sampled readings are
+    sig = {"t": np.linspace(0.0, 1.0, nt), "x_out": x_out,
+           "theta": sc.theta_d + rng.uniform(-0.5, 0.5, nt) * sc.bounds.B1,
+           "theta_dot": rng.standard_normal(nt), "w_tip": rng.uniform(-0.5, 0.5, nt) * sc.bounds.B2,
+           "w_t_tip": rng.standard_normal(nt), "d0": rng.standard_normal(nt), "dL": rng.standard_normal(nt),
+           "d": rng.standard_normal((nt, nq)), "w": (rng.uniform(-0.4, 0.4, (21, nt)) * B3_out[:, None]).T}
+    col = rng.standard_normal((nt, 2))
+    s = Measurements(sig["theta"][:, None], sig["theta_dot"][:, None], c.x, w, w_t, block[:, 2 * nq:],
+                     sig["w_tip"][:, None], sig["w_t_tip"][:, None], col[:, :1], col[:, 1:], sc.beam.L)
+    est = Estimates(rng.standard_normal((nt, 1)), rng.standard_normal((nt, 1)), rng.standard_normal((nt, nq)))
+    out = c.result_signals(sig, s, None, est)
+    # the previous code's expressions
+    np.testing.assert_array_equal(out["margin_B3_nodes"], c.B3_nodes[None, :] - np.abs(w))
+    np.testing.assert_array_equal(out["margin_B3_out"], B3_out[None, :] - np.abs(sig["w"]))
+    d_tilde = sig["d"] - est.d
+    parts = lyapunov_parts(e1=sig["theta"] - sc.theta_d, e1_dot=sig["theta_dot"], e2=sig["w_tip"],
+                           e2_dot=sig["w_t_tip"], e3=w, e3_dot=w_t, weights=c.weights, I_h=sc.beam.I_h,
+                           m=sc.beam.m, rho=sc.beam.rho, B1=sc.bounds.B1, B2=sc.bounds.B2, B3=c.B3_nodes,
+                           d0_tilde=sig["d0"] - est.d0[:, 0], dL_tilde=sig["dL"] - est.dL[:, 0],
+                           d_tilde=d_tilde)
+    for k in ("V1", "V2", "V3", "V_ob", "V"):
+        np.testing.assert_array_equal(out[k], parts[k])
+    # the root-mask shortcut of barrier_log: with every bound > 0 the masked expression is unchanged
+    e, B = rng.uniform(-0.5, 0.5, (40, 7)), rng.uniform(0.6, 1.0, 7)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        masked = np.where((B == 0.0) & (e == 0.0), np.log(2.0), np.log(2.0) - np.log1p(-(e * e) / (B * B)))
+    np.testing.assert_array_equal(barrier_log(e, B), masked)
+    B[0], e[:, 0] = 0.0, 0.0
+    np.testing.assert_array_equal(barrier_log(e, B)[:, 0], np.log(2.0))  # the root limit stays
+
+
+def test_one_sampler_per_request():
+    """The plant builds a sampler once per request tuple (same values as a fresh one)."""
+    from flexmodal.measurements import PAPER_SIGNALS
+    from flexmodal.sampling import Sampler
+
+    plant = build_plant(paper_scenario(n_modes=6))
+    s = plant.sampler(PAPER_SIGNALS)
+    assert plant.sampler(tuple(PAPER_SIGNALS)) is s
+    fresh = Sampler(PAPER_SIGNALS, plant.layout, plant.signal_rows)
+    y = np.random.default_rng(5).standard_normal(plant.n_states)
+    for a, b in zip(s(y), fresh(y), strict=True):
+        np.testing.assert_array_equal(a, b)
