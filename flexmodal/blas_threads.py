@@ -57,14 +57,31 @@ class _OpenBLAS:
         self._set(int(n))
 
 
-def loaded_openblas() -> list[_OpenBLAS]:
+#: The last scan of :func:`loaded_openblas` (the fast path limits every run: a scan costs ~1.5 ms).
+_SCAN: list[list[_OpenBLAS]] = []
+
+
+def loaded_openblas(refresh: bool = True) -> list[_OpenBLAS]:
     """The OpenBLAS libraries loaded in this process (empty if none, or not on Linux).
+
+    Parameters
+    ----------
+    refresh : bool
+        Scan ``/proc/self/maps`` again (default); False reuses the last scan if there was one (a
+        library loaded since is then missed: for callers that have loaded numpy and scipy already).
 
     Returns
     -------
     list
         Objects with ``path``, ``get()`` (the thread count) and ``set(n)``.
     """
+    if not refresh and _SCAN:
+        return _SCAN[0]
+    _SCAN[:] = [_scan()]
+    return _SCAN[0]
+
+
+def _scan() -> list[_OpenBLAS]:
     try:
         with open("/proc/self/maps", encoding="utf-8", errors="replace") as fh:
             paths = sorted(set(_MAPS.findall(fh.read())))
@@ -119,9 +136,10 @@ def limit_blas_threads(n: int = 1) -> dict[str, int]:
 
 
 @contextlib.contextmanager
-def blas_threads(n: int = 1) -> Iterator[dict[str, int]]:
-    """Run the block with every loaded OpenBLAS at ``n`` threads, then restore the counts."""
-    libs = loaded_openblas()
+def blas_threads(n: int = 1, refresh: bool = True) -> Iterator[dict[str, int]]:
+    """Run the block with every loaded OpenBLAS at ``n`` threads, then restore the counts
+    (``refresh`` as in :func:`loaded_openblas`)."""
+    libs = loaded_openblas(refresh)
     before = [lib.get() for lib in libs]
     for lib in libs:
         lib.set(n)

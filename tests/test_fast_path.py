@@ -311,7 +311,8 @@ def test_sampled_signals_are_the_rhs_signals_bit_for_bit(name):
 
 def test_fast_path_limits_blas_to_one_thread_only_inside():
     """one_blas_thread (around the fast path's plant build and collection) sets every BLAS library to
-    one thread and restores the previous counts afterwards (the numpy path keeps its threads)."""
+    one thread and restores the previous counts afterwards (the numpy path keeps its threads).  The
+    counts are read by threadpoolctl (the test extra), independently of flexmodal.blas_threads."""
     threadpoolctl = pytest.importorskip("threadpoolctl")
     from flexmodal.fast.api import one_blas_thread
 

@@ -14,7 +14,6 @@ to the numpy path with a one-line notice on stderr.
 
 from __future__ import annotations
 
-import contextlib
 import sys
 import time
 
@@ -100,28 +99,21 @@ def simulate_fast(scenario: Scenario, plant=None, progress=None) -> SimulationRe
     return _fallback(reason, scenario, plant, progress)
 
 
-#: The BLAS thread controller of :func:`one_blas_thread` (created on first use).
-_BLAS: list = []
-
-
 def one_blas_thread():
-    """A context limiting BLAS (OpenBLAS) to one thread, if ``threadpoolctl`` is installed.
+    """A context running its block with every loaded OpenBLAS at one thread (then restored).
 
     The plant build and the signal collection call BLAS on matrices of a few hundred entries, where
     OpenBLAS's second thread only waits: on the 2-core machine, with other processes busy, it cost
     up to ~75 ms of CPU time per paper run (a 9 x 9 ``inv`` 12 ms instead of ~0.1 ms) and slowed the
     compiled loop running beside it.  Only the fast path is limited: the numpy path's arithmetic (BLAS
-    blocking and so its rounding) stays as it is.
+    blocking and so its rounding) stays as it is.  The limit is :func:`flexmodal.blas_threads.blas_threads`,
+    the one the sweep workers use (Linux; elsewhere a no-op).
     """
-    try:
-        from threadpoolctl import ThreadpoolController
-    except ImportError:
-        return contextlib.nullcontext()
-    if not _BLAS:
-        import scipy.linalg  # noqa: F401  (scipy's own OpenBLAS is loaded before the scan)
+    import scipy.linalg  # noqa: F401  (scipy's own OpenBLAS is loaded before the scan)
 
-        _BLAS.append(ThreadpoolController())
-    return _BLAS[0].limit(limits=1, user_api="blas")
+    from ..blas_threads import blas_threads
+
+    return blas_threads(1, refresh=False)  # numpy's and scipy's are loaded by now
 
 
 def _run(scenario: Scenario, loop: ClosedLoop, M, t_start: float, progress) -> SimulationResult:
