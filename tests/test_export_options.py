@@ -210,8 +210,9 @@ def test_balanced_truncation_error_bounds():
         e = control.norm(G - bal, p="inf")
         assert e <= 2 * hsv[r:].sum() * (1 + 1e-6)  # the textbook bound 2 sum of the tail
         mod = plant_ss(P, r // 2, hub="clamped", damping=0.02)[0, 0]
-        om = np.concatenate([np.logspace(-1, 4, 4000), galerkin_plant(P, 16).modes.omega])
-        om = np.sort(np.concatenate([om * (1 + d) for d in np.linspace(-0.05, 0.05, 201)]))
+        # a geometric grid of relative spacing 5e-4 over 0.1 .. 1e4 rad/s: every peak is within
+        # 2.5e-4 (relative) of a sample, where a resonance of damping zeta = 0.02 has dropped by about
+        # (2.5e-4 / zeta)^2 / 2 = 8e-5 of its height (half-power width 2 zeta = 4 %): 1e-3
+        om = np.geomspace(0.1, 1e4, int(np.log(1e5) / 5e-4) + 1)
         grid = np.abs((G - mod)(1j * om)).max()
-        # the grid samples within 5e-4 of each peak (half-power width 2 zeta = 4 %): 1e-3
         assert grid == pytest.approx(control.norm(G - mod, p="inf"), rel=1e-3)
