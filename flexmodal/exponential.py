@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
-from .integrate import _Hermite
+from .integrate import FixedStep
 
 __all__ = ["ETDRK4", "phi_functions"]
 
@@ -38,7 +38,7 @@ def phi_functions(A: np.ndarray, h: float, order: int = 3) -> list[np.ndarray]:
     return [E[:n, k * n:(k + 1) * n] for k in range(order + 1)]
 
 
-class ETDRK4:
+class ETDRK4(FixedStep):
     """Cox-Matthews ETDRK4 with a fixed step, OdeSolver-like (like :class:`flexmodal.integrate.RK4`).
 
     Parameters
@@ -55,16 +55,11 @@ class ETDRK4:
         The linear part integrated exactly (the Jacobian at y0); the stages see ``fun(t, y) - A y``.
     """
 
+    INITIAL_NFEV = 1
+
     def __init__(self, fun, t0: float, y0: np.ndarray, t_bound: float, dt: float, A: np.ndarray):
-        self.fun, self.t, self.y, self.t_bound, self.dt = fun, t0, np.array(y0, float), t_bound, dt
+        super().__init__(fun, t0, y0, t_bound, dt)
         self.A = np.asarray(A, dtype=float)
-        self.t_old = None
-        self.status = "running"
-        self.nfev = 1
-        self._f = fun(t0, self.y)
-        self._n = 0
-        self._t0 = t0
-        self._prev = None
         self._coef: dict[float, tuple] = {}
 
     def _coefficients(self, h: float) -> tuple:
@@ -82,8 +77,7 @@ class ETDRK4:
     def step(self) -> None:
         """Advance one step."""
         t, y = self.t, self.y
-        t_next = min(self._t0 + (self._n + 1) * self.dt, self.t_bound)
-        h = t_next - t
+        h = self._next_step()
         if abs(h - self.dt) <= 1e-9 * self.dt:  # the nominal step (t_next - t differs from it by rounding)
             h = self.dt
         E, E2, q1, f1, f2, f3 = self._coefficients(h)
@@ -97,17 +91,6 @@ class ETDRK4:
         c = E2 @ a + q1 @ (2 * Nb - Nu)
         Nc = fun(t + h, c) - A @ c
         y1 = E @ y + f1 @ Nu + 2 * f2 @ (Na + Nb) + f3 @ Nc
-        f_end = fun(t + h, y1)
-        self.nfev += 4
-        self._prev = (t, t + h, y, y1, self._f, f_end)
-        self.t_old, self.t, self.y, self._f = t, t + h, y1, f_end
-        self._n += 1
+        self._accept(h, y1, fun(t + h, y1))
         if not np.all(np.isfinite(y1)):
             self.status = "failed"
-        elif self.t >= self.t_bound:
-            self.status = "finished"
-
-    def dense_output(self) -> _Hermite:
-        """Cubic Hermite interpolant on the last step (exact at its ends; used between samples and to
-        locate barrier crossings)."""
-        return _Hermite(*self._prev)

@@ -17,7 +17,7 @@ import numpy as np
 import scipy.integrate
 from scipy.optimize import brentq
 
-__all__ = ["RK4", "integrate", "IntegrationOutcome"]
+__all__ = ["FixedStep", "RK4", "integrate", "IntegrationOutcome"]
 
 
 class _Hermite:
@@ -36,7 +36,51 @@ class _Hermite:
         return h00 * self.y0 + h10 * self.h * self.f0 + h01 * self.y1 + h11 * self.h * self.f1
 
 
-class RK4:
+class FixedStep:
+    """Base of the fixed-step solvers (:class:`RK4`, :class:`flexmodal.exponential.ETDRK4`): the
+    OdeSolver-like state, the step grid ``t0 + n dt`` (the last step shortened to land on
+    ``t_bound``) and the cubic Hermite dense output on the last step.
+
+    Subclasses implement :meth:`step` with the helpers ``_next_step`` and ``_accept``.
+    """
+
+    #: Evaluations counted for the one at ``t0`` (RK4 counts it with its first step's four).
+    INITIAL_NFEV = 0
+
+    def __init__(self, fun, t0: float, y0: np.ndarray, t_bound: float, dt: float):
+        self.fun, self.t, self.y, self.t_bound, self.dt = fun, t0, np.array(y0, float), t_bound, dt
+        self.t_old = None
+        self.status = "running"
+        self.nfev = self.INITIAL_NFEV
+        self._f = fun(t0, self.y)
+        self._n = 0
+        self._t0 = t0
+        self._prev = None
+
+    def _next_step(self) -> float:
+        """The length of the next step, s (``dt``, or less for the last)."""
+        return min(self._t0 + (self._n + 1) * self.dt, self.t_bound) - self.t
+
+    def _accept(self, h: float, y1: np.ndarray, f1: np.ndarray) -> None:
+        """Take the step of length ``h`` to ``y1`` (with ``f1 = fun(t + h, y1)``)."""
+        t, y = self.t, self.y
+        self.nfev += 4
+        self._prev = (t, t + h, y, y1, self._f, f1)
+        self.t_old, self.t, self.y, self._f = t, t + h, y1, f1
+        self._n += 1
+        if self.t >= self.t_bound:
+            self.status = "finished"
+
+    def step(self) -> None:
+        """Advance one step."""
+        raise NotImplementedError
+
+    def dense_output(self) -> _Hermite:
+        """Interpolant on the last step (cubic Hermite, order 3; exact at its ends)."""
+        return _Hermite(*self._prev)
+
+
+class RK4(FixedStep):
     """Classical 4th-order Runge-Kutta with a fixed step, OdeSolver-like interface.
 
     Parameters
@@ -51,38 +95,16 @@ class RK4:
         Step, s.
     """
 
-    def __init__(self, fun, t0: float, y0: np.ndarray, t_bound: float, dt: float):
-        self.fun, self.t, self.y, self.t_bound, self.dt = fun, t0, np.array(y0, float), t_bound, dt
-        self.t_old = None
-        self.status = "running"
-        self.nfev = 0
-        self._f = fun(t0, self.y)
-        self._n = 0
-        self._t0 = t0
-        self._prev = None
-
     def step(self) -> None:
         """Advance one step."""
-        f, h = self.fun, self.dt
+        f, h = self.fun, self._next_step()
         t, y = self.t, self.y
-        t_next = min(self._t0 + (self._n + 1) * h, self.t_bound)
-        h = t_next - t
         k1 = self._f
         k2 = f(t + h / 2, y + h / 2 * k1)
         k3 = f(t + h / 2, y + h / 2 * k2)
         k4 = f(t + h, y + h * k3)
         y1 = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        f1 = f(t + h, y1)
-        self.nfev += 4
-        self._prev = (t, t + h, y, y1, k1, f1)
-        self.t_old, self.t, self.y, self._f = t, t + h, y1, f1
-        self._n += 1
-        if self.t >= self.t_bound:
-            self.status = "finished"
-
-    def dense_output(self) -> _Hermite:
-        """Interpolant on the last step (cubic Hermite, order 3)."""
-        return _Hermite(*self._prev)
+        self._accept(h, y1, f(t + h, y1))
 
 
 @dataclass
