@@ -13,7 +13,8 @@ from functools import cache
 
 from .claims import Claim
 
-__all__ = ["run_all", "claims_by_id", "timings", "claim_groups", "PLANT_GROUPS", "STANDALONE_GROUPS"]
+__all__ = ["run_all", "claims_by_id", "timings", "claim_groups", "declared_claim_ids", "PLANT_GROUPS",
+           "STANDALONE_GROUPS"]
 
 #: Claim groups about the plant model (independent of any controller).
 PLANT_GROUPS: tuple[tuple[str, str], ...] = (("model", "flexmodal.derivation.model_checks:model_claims"),)
@@ -36,6 +37,18 @@ def claim_groups() -> list[tuple[str, str, str]]:
     claimed = {f for _o, _g, f in out}
     out += [grp for grp in STANDALONE_GROUPS if grp[2] not in claimed]
     return out
+
+
+def declared_claim_ids() -> tuple[str, ...]:
+    """Every claim id the checker can report, without running the controllers' checks: the plant's
+    groups (run: about 1 s) and each registered controller's declared ``claims`` (a test holds the
+    declarations to the ids their ``claim_modules`` produce).  For checking ``--only`` before the work."""
+    from flexmodal.controllers import get_controller, list_controllers
+
+    ids = [c.id for _g, spec in PLANT_GROUPS for c in _load(spec)()]
+    for name in list_controllers():
+        ids += list(get_controller(name).claims)
+    return tuple(dict.fromkeys(ids))
 
 
 def _load(spec: str):

@@ -86,6 +86,19 @@ def test_paper_claims_are_the_ids_its_claim_modules_produce():
     assert sorted(PaperController.claims) == sorted(ids["paper"])
     others = {i for owner, got in ids.items() if owner != "paper" for i in got}
     assert not others & set(PaperController.claims)  # no claim of another owner is listed as the paper's
+    # every shipped controller declares exactly its groups' ids (`flexmodal verify --only` checks the ids
+    # against these declarations and the plant's before it runs the checker), and the plant's are
+    # declared_claim_ids()'s
+    from flexmodal.derivation.checks import declared_claim_ids
+
+    from flexmodal.controllers import get_controller, list_controllers
+
+    for name in list_controllers():
+        ctrl = get_controller(name)
+        if ctrl.__module__.startswith("flexmodal."):
+            assert sorted(ctrl.claims) == sorted(ids.get(name, [])), name
+    shipped = {i for o, got in ids.items() for i in got}
+    assert shipped <= set(declared_claim_ids())
 
 
 def test_cli_controllers_json(capsys):

@@ -31,18 +31,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run all checks; exit code 0 (verdicts are data), or 1 under ``--strict`` if a claim fails."""
-    from flexmodal.derivation.checks import timings
+    from flexmodal.derivation.checks import declared_claim_ids, timings
     from flexmodal.derivation.report import verify_payload
 
+    want: set[str] = set()
+    if args.only:  # checked before the work (the full check takes seconds)
+        want = {s.strip() for s in args.only.split(",") if s.strip()}
+        unknown = sorted(want - set(declared_claim_ids()))
+        if unknown:
+            raise ValueError(f"unknown claim id(s): {', '.join(unknown)}")
     t0 = time.perf_counter()
     payload = verify_payload()
     wall = time.perf_counter() - t0
     if args.only:
-        want = {s.strip() for s in args.only.split(",") if s.strip()}
-        known = {c["id"] for c in payload["claims"]}
-        unknown = sorted(want - known)
-        if unknown:
-            raise ValueError(f"unknown claim id(s): {', '.join(unknown)}")
         payload["claims"] = [c for c in payload["claims"] if c["id"] in want]
     if args.controller:
         from flexmodal.controllers import get_controller, list_controllers
