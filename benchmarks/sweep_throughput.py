@@ -16,11 +16,12 @@ the paper run).  Two parts:
 
 Each case runs the whole sweep into a fresh folder, ``repeats`` times, and keeps the best of
 
-* ``start_s``: starting the executor (the pool is forked at its first run; a LocalCluster starts
-  its scheduler and worker processes here);
+* ``start_s``: making the executor (the pool is forked at its first run; a LocalCluster starts
+  in its ``prepare``, so its start is in ``warm_s``);
 * ``warm_s``: the executor's warm-up (:func:`flexmodal.sweep.run.warm_up` where the runs will
-  execute: in this process before the pool forks, on every Dask worker; in this process for
-  ``--workers 1``, whose executor leaves it to the first run);
+  execute: in this process before the pool or the LocalCluster forks its workers, on every
+  worker of a spawned cluster; in this process for ``--workers 1``, whose executor leaves it to
+  the first run), with the LocalCluster's start;
 * ``runs_s``: :func:`flexmodal.sweep.run_sweep` on the started, warm executor (steady throughput);
 * ``total_s``: the three together, i.e. what a user waits for (``runs_per_s`` is on ``runs_s``,
   ``runs_per_s_total`` on ``total_s``);

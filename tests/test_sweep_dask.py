@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import sys
 
 import pytest
@@ -59,3 +60,53 @@ def test_bad_dask_address_is_a_usage_error(tmp_path, capsys):
     assert main(["sweep", str(spec), "--out", str(tmp_path / "o"), "--dask", "notanaddress"]) == 2
     err = capsys.readouterr().err
     assert "--dask notanaddress: cannot reach the scheduler" in err and err.count("\n") == 1
+
+
+_MARK: list[int] = []
+
+
+def _mark() -> None:
+    """A warm-up that leaves a trace in the process that runs it."""
+    _MARK.append(1)
+
+
+def _probe(_task) -> dict:
+    from flexmodal.blas_threads import blas_thread_counts
+
+    return {"marked": bool(_MARK), "blas": blas_thread_counts(), "pid": os.getpid()}
+
+
+def test_forked_local_cluster_inherits_the_warm_up_and_runs_one_blas_thread():
+    pytest.importorskip("distributed")
+    _MARK.clear()
+    ex = Dask(None, workers=2, processes=True)
+    if not ex.forks:
+        pytest.skip("no fork start method on this platform")
+    try:
+        ex.prepare(_mark)  # runs here, before the workers are forked
+        assert _MARK == [1]
+        rows = list(ex.map_unordered(_probe, range(6)))
+    finally:
+        ex.close()
+    assert all(r["marked"] for r in rows)  # the workers inherited the warm-up (it did not run there)
+    assert os.getpid() not in {r["pid"] for r in rows}  # and they are other processes
+    # one BLAS thread in every worker, though the parent's libraries were loaded with more
+    assert all(set(r["blas"].values()) <= {1} for r in rows), rows
+
+
+def test_spawned_local_cluster_warms_up_on_the_workers():
+    pytest.importorskip("distributed")
+    ex = Dask(None, workers=1, processes=True, start_method="spawn")
+    try:
+        ex.prepare(_mark)  # on the worker (Client.run), not here
+        rows = list(ex.map_unordered(_probe, range(2)))
+    finally:
+        ex.close()
+    assert all(r["marked"] for r in rows)
+    assert all(set(r["blas"].values()) <= {1} for r in rows), rows
+
+
+def test_bad_start_method_names_the_choices():
+    pytest.importorskip("distributed")
+    with pytest.raises(ValueError, match="start_method must be one of"):
+        Dask(None, start_method="teleport")

@@ -18,9 +18,9 @@ compete for the cores).
   memory) breaks the pool: the sweep stops with :class:`WorkerLostError`, keeping every row
   written, and the next invocation redoes the rest.
 * :class:`Dask` (``--dask local`` or ``--dask ADDRESS``): a ``distributed`` LocalCluster of
-  ``workers`` single-threaded worker processes (one BLAS thread each: the nanny's
-  ``distributed.nanny.pre-spawn-environ``), or an existing scheduler.  The warm-up runs on every
-  worker (``Client.run``); the results come back with their completion events
+  ``workers`` single-threaded worker processes (one BLAS thread each), forked where the platform
+  allows it after the warm-up (as the pool's), or an existing scheduler, where the warm-up runs
+  on every worker (``Client.run``); the results come back with their completion events
   (``as_completed(..., with_results=True)``); Dask itself reschedules the runs of a worker that
   dies.  Needs the optional extra ``flexmodal[dask]``; the workers of a remote cluster need
   flexmodal installed and, for ``--keep-results``, the output folder on a shared file system.
@@ -231,27 +231,40 @@ class Dask:
         Worker processes of the LocalCluster (one thread each).
     processes : bool
         LocalCluster workers as processes (True, as ``--dask local``) or threads in this process.
+    start_method : str, optional
+        How the LocalCluster's nannies start their worker processes: ``"fork"`` (the default where
+        the platform has it), ``"forkserver"`` or ``"spawn"`` (Dask's own default).
+
+    Notes
+    -----
+    The LocalCluster starts at :meth:`prepare` (or the first :meth:`map_unordered`), not here.
+    With ``"fork"`` the warm-up runs in this process first and the workers are forked after it, so
+    that they inherit the imported modules and the fast path's compiled code, as the process pool's
+    workers do: on the 2-core machine the cluster is up and warm in ~0.25 s instead of ~1.2 s
+    (spawned workers import Python, numpy, scipy, distributed and flexmodal again, ~1 s of CPU
+    each).  Either way every worker is then limited to one BLAS thread
+    (:func:`flexmodal.blas_threads.limit_blas_threads`: a forked worker inherits the libraries the
+    parent loaded, so the nanny's environment variables come too late for it).
     """
 
-    def __init__(self, address: str | None, workers: int = 2, processes: bool = True) -> None:
+    def __init__(self, address: str | None, workers: int = 2, processes: bool = True,
+                 start_method: str | None = None) -> None:
         try:
-            from distributed import Client, LocalCluster
+            from distributed import Client
         except ModuleNotFoundError:
             raise ValueError(DASK_MISSING) from None
         self._cluster = None
+        self._client = None
         self._processes = processes
+        self._workers = workers
         if address is None:
-            import logging
-
-            import dask
-
-            # silence_logs: no worker chatter on stderr (e.g. warnings for the runs cancelled at Ctrl-C)
-            with dask.config.set(LOCAL_CLUSTER_CONFIG):
-                self._cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=processes,
-                                             dashboard_address=None, silence_logs=logging.ERROR)
-            self._client = Client(self._cluster)
+            methods = multiprocessing.get_all_start_methods()
+            self.start_method = start_method or ("fork" if "fork" in methods else "spawn")
+            if self.start_method not in methods:
+                raise ValueError(f"start_method must be one of {', '.join(methods)}, got {start_method!r}")
             self.name = f"dask LocalCluster ({workers} {'processes' if processes else 'threads'})"
         else:
+            self.start_method = None
             try:
                 self._client = Client(address, timeout="10s")
             except (OSError, TimeoutError, ValueError) as exc:
@@ -259,8 +272,37 @@ class Dask:
             self.name = f"dask scheduler {address}"
         self._futures: list[Any] = []
 
+    @property
+    def forks(self) -> bool:
+        """Whether this executor forks the worker processes of its own LocalCluster."""
+        return self._processes and self.start_method == "fork"
+
+    def _start(self) -> None:
+        """Start the LocalCluster (once) and limit its workers to one BLAS thread."""
+        if self._client is not None:
+            return
+        import logging
+
+        import dask
+        from distributed import Client, LocalCluster
+
+        from ..blas_threads import limit_blas_threads
+
+        config = {**LOCAL_CLUSTER_CONFIG, "distributed.worker.multiprocessing-method": self.start_method}
+        # silence_logs: no worker chatter on stderr (e.g. warnings for the runs cancelled at Ctrl-C)
+        with dask.config.set(config):
+            self._cluster = LocalCluster(n_workers=self._workers, threads_per_worker=1,
+                                         processes=self._processes, dashboard_address=None,
+                                         silence_logs=logging.ERROR)
+        self._client = Client(self._cluster)
+        if self._processes:
+            self._client.run(limit_blas_threads, 1)
+
     def prepare(self, fn: Callable[[], Any]) -> None:
-        """Run ``fn()`` on every worker of the cluster now (``Client.run``).
+        """Run ``fn()`` where the runs will execute, starting the LocalCluster if it is not up.
+
+        With forked workers (:attr:`forks`) ``fn`` runs here before the cluster starts (the
+        workers inherit it); otherwise on every worker of the cluster (``Client.run``).
 
         Parameters
         ----------
@@ -268,6 +310,11 @@ class Dask:
             A picklable function of no argument; its errors are the function's own business
             (:func:`flexmodal.sweep.run.warm_up` ignores them).
         """
+        if self._client is None and self.forks:
+            fn()
+            self._start()
+            return
+        self._start()
         self._client.run(fn)
 
     def map_unordered(self, fn: Callable[[Any], Any], tasks: Iterable[Any]) -> Iterator[Any]:
@@ -290,6 +337,7 @@ class Dask:
         tasks = list(tasks)
         if not tasks:
             return
+        self._start()
         self._futures = self._client.map(fn, tasks, pure=False)
         # with_results: each result arrives with its completion event (no gather round trip
         # per run); a task's exception is raised here
@@ -304,6 +352,8 @@ class Dask:
         interrupted : bool
             True after Ctrl-C: the futures still pending are cancelled first.
         """
+        if self._client is None:  # a LocalCluster that never started
+            return
         if interrupted and self._futures:
             self._client.cancel(self._futures)
         if self._cluster is not None and self._processes:
