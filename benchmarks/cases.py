@@ -369,8 +369,10 @@ def hwm():
         if line.startswith('VmHWM:'):
             return int(line.split()[1])
     return None
+from flexmodal.heap import keep_freed_memory
 from flexmodal.scenario import paper_scenario
 from flexmodal.simulate import simulate
+keep_freed_memory()  # as the command line does (the policy keeps freed memory: the worst case here)
 after_import = hwm()
 result = simulate(paper_scenario(t_final=float(sys.argv[1])))
 print(json.dumps({"ru_maxrss_kb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,

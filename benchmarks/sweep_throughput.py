@@ -133,6 +133,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--only", choices=("scaling", "rate"), default=None, help="run one part only")
     parser.add_argument("--out", default=str(DEFAULT_OUT), help="JSON report ('-' to not save)")
     args = parser.parse_args(argv)
+    from flexmodal.heap import keep_freed_memory
+
+    keep_freed_memory()  # as `flexmodal sweep` and the workers do: --workers 1 runs in this process
     load_before = load_average()
     records = []
     cases = []

@@ -84,7 +84,14 @@ def _build_parser() -> tuple[argparse.ArgumentParser, dict[str, object]]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the CLI; returns the process exit code."""
+    """Run the CLI; returns the process exit code.
+
+    The command line is one of flexmodal's own processes: it keeps freed memory for the next run
+    (:func:`flexmodal.heap.keep_freed_memory`).
+    """
+    from flexmodal.heap import keep_freed_memory
+
+    keep_freed_memory()
     parser, modules = _build_parser()
     args = parser.parse_args(argv)
     if args.command is None:

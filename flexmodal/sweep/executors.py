@@ -103,11 +103,10 @@ class InProcess:
 
 
 def _init_worker(prepare: Callable[[], Any] | None) -> None:
-    """A pool worker's initializer: Ctrl-C is the driver's, one BLAS thread, then the warm-up."""
-    from ..blas_threads import limit_blas_threads
-
+    """A pool worker's initializer: Ctrl-C is the driver's, one BLAS thread, freed memory kept
+    (:func:`flexmodal.heap.keep_freed_memory`), then the warm-up."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    limit_blas_threads(1)
+    _init_local_worker()
     if prepare is not None:
         prepare()
 
@@ -209,6 +208,15 @@ class ProcessPool:
             p.join(timeout=5)
 
 
+def _init_local_worker() -> None:
+    """In a local worker process: one BLAS thread, and freed memory kept for the next run."""
+    from ..blas_threads import limit_blas_threads
+    from ..heap import keep_freed_memory
+
+    limit_blas_threads(1)
+    keep_freed_memory()
+
+
 #: Dask settings of the LocalCluster this module starts (its workers get them through their nanny).
 #: A sweep's tasks are whole runs, all the cores run them: the worker's statistical profiler
 #: (a thread that takes the GIL every 10 ms to walk the task's stack) only slows them, and the
@@ -244,7 +252,8 @@ class Dask:
     (spawned workers import Python, numpy, scipy, distributed and flexmodal again, ~1 s of CPU
     each).  Either way every worker is then limited to one BLAS thread
     (:func:`flexmodal.blas_threads.limit_blas_threads`: a forked worker inherits the libraries the
-    parent loaded, so the nanny's environment variables come too late for it).
+    parent loaded, so the nanny's environment variables come too late for it) and keeps freed
+    memory (:func:`flexmodal.heap.keep_freed_memory`), as a pool worker.
     """
 
     def __init__(self, address: str | None, workers: int = 2, processes: bool = True,
@@ -278,15 +287,13 @@ class Dask:
         return self._processes and self.start_method == "fork"
 
     def _start(self) -> None:
-        """Start the LocalCluster (once) and limit its workers to one BLAS thread."""
+        """Start the LocalCluster (once); its workers run one BLAS thread and keep freed memory."""
         if self._client is not None:
             return
         import logging
 
         import dask
         from distributed import Client, LocalCluster
-
-        from ..blas_threads import limit_blas_threads
 
         config = {**LOCAL_CLUSTER_CONFIG, "distributed.worker.multiprocessing-method": self.start_method}
         # silence_logs: no worker chatter on stderr (e.g. warnings for the runs cancelled at Ctrl-C)
@@ -296,7 +303,7 @@ class Dask:
                                          silence_logs=logging.ERROR)
         self._client = Client(self._cluster)
         if self._processes:
-            self._client.run(limit_blas_threads, 1)
+            self._client.run(_init_local_worker)
 
     def prepare(self, fn: Callable[[], Any]) -> None:
         """Run ``fn()`` where the runs will execute, starting the LocalCluster if it is not up.
