@@ -220,11 +220,19 @@ def _init_local_worker() -> None:
 #: Dask settings of the LocalCluster this module starts (its workers get them through their nanny).
 #: A sweep's tasks are whole runs, all the cores run them: the worker's statistical profiler
 #: (a thread that takes the GIL every 10 ms to walk the task's stack) only slows them, and the
-#: memory and system monitors need not poll 10 and 2 times a second.
+#: memory and system monitors need not poll 10 and 2 times a second.  Every server's event-loop
+#: "tick" (a check for a blocked loop, 50 times a second by default) wakes the worker's loop thread,
+#: which then waits for the GIL the run holds: once a second is enough to warn about a blocked loop.
+#: Work stealing (the scheduler rebalancing every 100 ms) has nothing to do: with the scheduler's
+#: queuing (``worker-saturation``, finite by default) a worker is given a run only when it has a free
+#: thread.  Measured with 32 paper runs on 2 workers (sum of the runs' CPU time): 10.66 and 10.13 s
+#: with Dask's defaults for these two, 9.95 and 9.62 s without (the pool: 9.74 and 9.32 s).
 LOCAL_CLUSTER_CONFIG: dict[str, Any] = {
     "distributed.worker.profile.enabled": False,
     "distributed.worker.memory.monitor-interval": "1s",
     "distributed.admin.system-monitor.interval": "2s",
+    "distributed.admin.tick.interval": "1s",
+    "distributed.scheduler.work-stealing": False,
 }
 
 
