@@ -1,6 +1,6 @@
 """Sweep throughput: the 20 s paper scenario at N = 8, many runs, on each executor and backend.
 
-Run ``python -m flexmodal.benchmarks.sweep_throughput [--repeats R] [--rate-runs M] [--out FILE]``
+Run ``python -m flexmodal.benchmarks.sweep_throughput [--repeats R] [--rate-runs M] [--spawn] [--out FILE]``
 (not a test: timings depend on the machine and its load).  The runs are the paper scenario with
 EI drawn in [1.95, 2.05] N m^2 (seeded, so that the runs are distinct and cost about the same as
 the paper run).  Two parts:
@@ -69,6 +69,8 @@ EXECUTORS = {
     "workers-2": lambda: ProcessPool(2),
     "dask-local-2": lambda: Dask(None, workers=2, processes=True),
 }
+#: With ``--spawn``: the LocalCluster with Dask's default start method (spawned, fresh workers).
+SPAWN = {"dask-local-2-spawn": lambda: Dask(None, workers=2, processes=True, start_method="spawn")}
 
 DEFAULT_OUT = REPO_ROOT / "benchmarks" / "results" / "sweep_throughput.json"
 
@@ -91,7 +93,7 @@ def measure(name: str, backend: str, n: int, repeats: int) -> dict:
         try:
             c0 = _cpu()
             t0 = time.perf_counter()
-            ex = EXECUTORS[name]()
+            ex = {**EXECUTORS, **SPAWN}[name]()
             t1 = time.perf_counter()
             ex.prepare(functools.partial(warm_up, backend))
             if isinstance(ex, InProcess):  # its prepare does nothing (the first run imports): do it
@@ -132,6 +134,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--rate-runs", type=int, default=128, help="runs of the fast-backend rate cases")
     parser.add_argument("--only", choices=("scaling", "rate"), default=None, help="run one part only")
     parser.add_argument("--out", default=str(DEFAULT_OUT), help="JSON report ('-' to not save)")
+    parser.add_argument("--spawn", action="store_true",
+                        help="also a LocalCluster of spawned workers (Dask's default start method)")
     args = parser.parse_args(argv)
     from flexmodal.heap import keep_freed_memory
 
@@ -139,10 +143,11 @@ def main(argv: list[str] | None = None) -> int:
     load_before = load_average()
     records = []
     cases = []
+    names = [*EXECUTORS, *(SPAWN if args.spawn else ())]
     if args.only in (None, "scaling"):
-        cases += [(name, "numpy", 32) for name in EXECUTORS]
+        cases += [(name, "numpy", 32) for name in names]
     if args.only in (None, "rate"):
-        cases += [(name, "fast", args.rate_runs) for name in EXECUTORS]
+        cases += [(name, "fast", args.rate_runs) for name in names]
     for name, backend, n in cases:
         records.append(measure(name, backend, n, args.repeats))
         print(_line(records[-1]), file=sys.stderr)
@@ -157,8 +162,11 @@ def main(argv: list[str] | None = None) -> int:
             "speedup_workers2_vs_1_total": one["total_s"] / two["total_s"],
             "dask_over_pool_runs": dask["runs_s"] / two["runs_s"],
             "dask_over_pool_total": dask["total_s"] / two["total_s"],
-            "runs_per_s": {e: by[(e, backend)]["runs_per_s"] for e in EXECUTORS},
+            "runs_per_s": {e: by[(e, backend)]["runs_per_s"] for e in names},
         }
+        if (*SPAWN, backend) in by:
+            spawn = by[(*SPAWN, backend)]
+            ratios[backend]["dask_spawn_over_pool_total"] = spawn["total_s"] / two["total_s"]
     report = {"benchmark": "sweep throughput, the 20 s paper scenario at N = 8 (EI in [1.95, 2.05])",
               "command": "python -m flexmodal.benchmarks.sweep_throughput " + " ".join(
                   sys.argv[1:] if argv is None else argv),
