@@ -16,7 +16,10 @@ per specialisation, and every compiled caller generates machine code again for w
 in: so the small helpers and the generated laws are inlined at numba's IR level
 (``inline="always"``, no function of their own), the closed loop (:func:`evaluate`) has one
 specialisation (its flags are runtime values, not literals), and array copies are loops (a
-slice assignment compiles numba's shape-mismatch error formatting).
+slice assignment compiles numba's shape-mismatch error formatting).  numba's IR inlining copies
+the callee block by block, each copy with the callee's whole variable scope, so its cost grows as
+blocks x variables: only small functions are inlined, never a stepper's body.  Functions that
+only compiled code calls have no CPython wrapper (``no_cpython_wrapper=True``).
 """
 
 from __future__ import annotations
@@ -35,6 +38,7 @@ __all__ = ["zero", "copy", "runtime_int", "csr_matvec", "row_value", "work_array
 
 _cache.ensure_fresh()
 _jit = numba.njit(cache=True, error_model="numpy")
+_internal = numba.njit(cache=True, error_model="numpy", no_cpython_wrapper=True)
 #: Small helpers: inlined into their callers at numba's IR level (no compiled function of their own).
 _inline = numba.njit(cache=True, error_model="numpy", inline="always")
 
@@ -93,7 +97,7 @@ def runtime_int(iv, k):
     return iv[0] * 0 + k
 
 
-@_jit
+@_internal
 def csr_matvec(iv, fv, op, x, out):
     """``out[:rows] += M x[:cols]`` for operator ``op`` (0 A, 1 B, 2 C) of the packed model: CSR rows,
     or a column sweep over the dense transpose (column j non-zero in rows ``R[j, 0] <= i < R[j, 1]``);
@@ -137,7 +141,7 @@ def row_value(iv, fv, op, i, x, init):
     return init + s
 
 
-@_jit
+@_internal
 def _disturbances(t, k, x, p, d):
     if k == DIST_PAPER:
         for i in range(x.size):
@@ -177,7 +181,7 @@ def work_parts(w: np.ndarray, nq: int) -> tuple[np.ndarray, ...]:
     return tuple(np.split(w, o))
 
 
-@_jit
+@_internal
 def evaluate(t, Y, iv, fv, w, out):
     """The closed loop at (t, Y) of the packed model (``iv``, ``fv``): the laws' signals into the
     work array ``w`` and, if ``out`` is not empty, dY/dt
@@ -263,7 +267,7 @@ def all_finite(v):
     return True
 
 
-@_jit
+@_internal
 def margins(Y, iv, fv, w, g):
     """Relative barrier margins minus the barrier tolerance into ``g`` (3,), as ``ClosedLoop.margins``."""
     nq = iv[IV_NQ]
@@ -283,7 +287,7 @@ def margins(Y, iv, fv, w, g):
     g[2] = m3 - p[TOL]
 
 
-@_inline
+@_jit
 def sample_signals(t, Y, iv, fv, meas, sv, u, dh, d):
     """The laws' signals at samples (rows of ``Y``) into the output arrays, as :func:`closed_loop_rhs`
     computes them (bit-identical) without forming the state derivative.

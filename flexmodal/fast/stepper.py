@@ -49,12 +49,17 @@ DOP853_TABLES = (np.ascontiguousarray(_dop.A[:_NS, :_NS]), np.ascontiguousarray(
                  np.ascontiguousarray(_dop.E5), np.ascontiguousarray(_dop.D),
                  np.ascontiguousarray(_dop.A[_NS + 1:]), np.ascontiguousarray(_dop.C[_NS + 1:]))
 
+#: Machine epsilon of float64, a constant of the compiled code (``np.finfo`` inside a kernel compiles
+#: an implementation of its own).
+_EPS = float(np.finfo(np.float64).eps)
+
 _jit = numba.njit(cache=True, error_model="numpy")
+_internal = numba.njit(cache=True, error_model="numpy", no_cpython_wrapper=True)
 #: Small helpers: inlined into their callers at numba's IR level (see :mod:`flexmodal.fast.kernels`).
 _inline = numba.njit(cache=True, error_model="numpy", inline="always")
 
 
-@_jit
+@_internal
 def _fun(t, y, iv, fv, w, out, st, fail_y, ff):
     """One closed-loop evaluation; counts it; on a non-finite result records (t, y), returns False."""
     evaluate(t, y, iv, fv, w, out)
@@ -116,7 +121,7 @@ def _dense_hermite(y0, y1, f0, f1, t0, h, t, out):
         out[j] = h00 * y0[j] + h10 * h * f0[j] + h01 * y1[j] + h11 * h * f1[j]
 
 
-@_jit
+@_internal
 def _dense(kind, D, y_old, t0, h, t, out):
     """Dense output: kind 0 DOP853 (D = F, y_old), kind 1 Hermite (D rows y0, y1, f0, f1)."""
     if kind == 0:
@@ -125,14 +130,25 @@ def _dense(kind, D, y_old, t0, h, t, out):
         _dense_hermite(D[0], D[1], D[2], D[3], t0, h, t, out)
 
 
-@_jit
+@_inline
+def _argmin(g):
+    """``np.argmin(g)`` as a loop (the first smallest entry, or the first NaN): numpy's ``argmin``
+    would compile an implementation of its own."""
+    i = 0
+    for j in range(1, g.size):
+        if not math.isnan(g[i]) and (g[j] < g[i] or math.isnan(g[j])):
+            i = j
+    return i
+
+
+@_inline
 def _monitor_at(kind, t, D, y_old, t0, h, iv, fv, w, g, tmp, i):
     _dense(kind, D, y_old, t0, h, t, tmp)
     margins(tmp, iv, fv, w, g)
     return g[i]
 
 
-@_jit
+@_inline
 def _brent(kind, a, b, D, y_old, t0, h, iv, fv, w, g, tmp, i, xtol, rtol, maxiter):
     """Root of margin i on [a, b] by Brent's method (bracket assumed); -1.0 if no sign change."""
     xpre, xcur = a, b
@@ -178,7 +194,7 @@ def _brent(kind, a, b, D, y_old, t0, h, iv, fv, w, g, tmp, i, xtol, rtol, maxite
     return xcur
 
 
-@_jit
+@_internal
 def _after_step(kind, t_old, t1, D, y_old, h, y1, iv, fv, w, g, tmp, t_eval, k, out_t, out_Y, st, ff):
     """Monitor, locate a crossing, sample; returns the next t_eval index (st[0] samples, st[1] status)."""
     margins(y1, iv, fv, w, g)
@@ -188,9 +204,9 @@ def _after_step(kind, t_old, t1, D, y_old, h, y1, iv, fv, w, g, tmp, t_eval, k, 
         if g[j] <= 0.0:
             hit = True
     if hit:
-        i = np.argmin(g)  # not a literal: one compiled _brent
+        i = _argmin(g)
         t_stop = _brent(kind, t_old, t1, D, y_old, t_old, h, iv, fv, w, g, tmp, i, 1e-12,
-                        4.0 * np.finfo(np.float64).eps, 100)
+                        4.0 * _EPS, 100)
         if t_stop < 0.0:
             t_stop = t1
         st[2] = i
@@ -212,23 +228,21 @@ def _after_step(kind, t_old, t1, D, y_old, h, y1, iv, fv, w, g, tmp, t_eval, k, 
     return k
 
 
-@_jit
 def dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff, fail_y,
-           s_meas, s_sv, s_u, s_dh, s_d):
-    """``_dop853``, then the laws' signals at its samples into ``s_*`` (rows as ``out_Y``; see
-    :func:`flexmodal.fast.kernels.sample_signals`): one compiled entry point per method."""
+           s_meas, s_sv, s_u, s_dh, s_d) -> None:
+    """:func:`_dop853`, then the laws' signals at its samples into ``s_*`` (rows as ``out_Y``; see
+    :func:`flexmodal.fast.kernels.sample_signals`)."""
     _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff, fail_y)
     _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d)
 
 
-@_inline
-def _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d):
+def _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d) -> None:
     if st[1] != NON_FINITE_AT_START:
-        n = st[0]
+        n = int(st[0])
         sample_signals(out_t[:n], out_Y[:n], iv, fv, s_meas, s_sv, s_u, s_dh, s_d)
 
 
-@_inline
+@_jit
 def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff,
             fail_y):
     """Integrate the closed loop of the packed model (``iv``, ``fv``: :func:`flexmodal.fast.model.pack`)
@@ -244,7 +258,8 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
     tmp = np.empty(n)
     ns_ = A.shape[0]
     K = np.empty((16, n))
-    y = y0.copy()
+    y = np.empty(n)
+    copy(y0, y)
     ynew = np.empty(n)
     ytmp = np.empty(n)
     scale = np.empty(n)
@@ -260,7 +275,7 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
     out_t[0] = 0.0
     copy(y0, out_Y[0])
     k = 1 if t_eval.size > 0 and t_eval[0] <= 0.0 else 0
-    rtol = max(rtol, 100 * np.finfo(np.float64).eps)
+    rtol = max(rtol, 100 * _EPS)
     t = 0.0
     # first evaluation and the initial step (scipy's select_initial_step, order 7)
     if not _fun(t, y, iv, fv, w, f, st, fail_y, ff):
@@ -382,14 +397,13 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
             return
 
 
-@_jit
-def rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y, s_meas, s_sv, s_u, s_dh, s_d):
-    """``_rk4``, then the laws' signals at its samples (as :func:`dop853`)."""
+def rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y, s_meas, s_sv, s_u, s_dh, s_d) -> None:
+    """:func:`_rk4`, then the laws' signals at its samples (as :func:`dop853`)."""
     _rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y)
     _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d)
 
 
-@_inline
+@_jit
 def _rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y):
     """Classical RK4 with fixed step ``dt`` (last step shortened), as :class:`flexmodal.integrate.RK4`.
 
@@ -400,7 +414,8 @@ def _rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y):
     w = work_arrays(iv)
     g = np.empty(3)
     tmp = np.empty(n)
-    y = y0.copy()
+    y = np.empty(n)
+    copy(y0, y)
     R = np.empty((5, n))
     y1 = np.empty(n)
     ytmp = np.empty(n)
