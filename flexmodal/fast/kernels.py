@@ -182,14 +182,17 @@ def work_parts(w: np.ndarray, nq: int) -> tuple[np.ndarray, ...]:
 
 
 @_internal
-def evaluate(t, Y, iv, fv, w, out):
+def evaluate(t, Y, iv, fv, w, out, st, fail_y, ff):
     """The closed loop at (t, Y) of the packed model (``iv``, ``fv``): the laws' signals into the
-    work array ``w`` and, if ``out`` is not empty, dY/dt
-    into ``out``.
+    work array ``w`` (the joint acceleration used by the laws, rad/s^2, last) and, if ``out`` is not
+    empty, dY/dt into ``out``.
 
     With an empty ``out`` only the joint-acceleration row of the plant's dynamics is formed (the exact
     theta'' the laws feed forward), bit-identical to the full evaluation's value.
-    Returns the joint acceleration used by the laws (rad/s^2).
+
+    The steppers' bookkeeping is done here too (a separate compiled function around this one would
+    generate its machine code once more): the evaluation is counted in ``st[3]``; if ``out`` is not
+    finite, ``t`` goes to ``ff[1]``, ``Y`` to ``fail_y`` and the result is False (else True).
     """
     ns, nq = iv[IV_NS], iv[IV_NQ]
     full = out.size > 0  # a runtime flag: one compiled specialisation serves both uses
@@ -246,7 +249,12 @@ def evaluate(t, Y, iv, fv, w, out):
         out[ns + 1] = phiL_dot(wxxxL, uL, eL, EIv, p[K2])
         for i in range(nq):
             out[ns + 2 + i] = phi_dot(meas[iw4 + i], uf[i], dh[i], EIv, p[K3])
-    return a
+    st[3] += 1
+    if not all_finite(out):
+        ff[1] = t
+        copy(Y, fail_y)
+        return False
+    return True
 
 
 @_inline
@@ -255,7 +263,8 @@ def closed_loop_rhs(t, Y, iv, fv, w, out):
 
     Returns the joint acceleration used by the laws (rad/s^2).
     """
-    return evaluate(t, Y, iv, fv, w, out)
+    evaluate(t, Y, iv, fv, w, out, np.zeros(4, dtype=np.int64), np.empty(Y.size), np.empty(2))
+    return w[w.size - 1]
 
 
 @_inline
@@ -299,8 +308,9 @@ def sample_signals(t, Y, iv, fv, meas, sv, u, dh, d):
     w = work_arrays(iv)
     W = _work(w, iv[IV_NQ])
     out = np.empty(0)
+    count, fail_t, fail_y = np.zeros(4, dtype=np.int64), np.empty(2), np.empty(0)  # unused bookkeeping
     for k in range(t.size):
-        evaluate(t[k], Y[k], iv, fv, w, out)  # the laws only: no full plant product
+        evaluate(t[k], Y[k], iv, fv, w, out, count, fail_y, fail_t)  # the laws only: no plant product
         copy(W[0], meas[k])
         copy(W[2], u[k])
         copy(W[3], dh[k])

@@ -24,7 +24,7 @@ import numba
 import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
-from .kernels import all_finite, copy, evaluate, margins, runtime_int, sample_signals, work_arrays
+from .kernels import copy, evaluate, margins, runtime_int, sample_signals, work_arrays
 
 __all__ = ["dop853", "rk4", "DOP853_TABLES", "OK", "BARRIER", "NON_FINITE", "FAILED",
            "NON_FINITE_AT_START"]
@@ -57,18 +57,6 @@ _jit = numba.njit(cache=True, error_model="numpy")
 _internal = numba.njit(cache=True, error_model="numpy", no_cpython_wrapper=True)
 #: Small helpers: inlined into their callers at numba's IR level (see :mod:`flexmodal.fast.kernels`).
 _inline = numba.njit(cache=True, error_model="numpy", inline="always")
-
-
-@_internal
-def _fun(t, y, iv, fv, w, out, st, fail_y, ff):
-    """One closed-loop evaluation; counts it; on a non-finite result records (t, y), returns False."""
-    evaluate(t, y, iv, fv, w, out)
-    st[3] += 1
-    if not all_finite(out):
-        ff[1] = t
-        copy(y, fail_y)
-        return False
-    return True
 
 
 @_inline
@@ -278,7 +266,7 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
     rtol = max(rtol, 100 * _EPS)
     t = 0.0
     # first evaluation and the initial step (scipy's select_initial_step, order 7)
-    if not _fun(t, y, iv, fv, w, f, st, fail_y, ff):
+    if not evaluate(t, y, iv, fv, w, f, st, fail_y, ff):
         st[1] = NON_FINITE_AT_START
         return
     for j in range(n):
@@ -293,7 +281,7 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
     h0 = min(h0, t_final)
     for j in range(n):
         ytmp[j] = y[j] + h0 * f[j]
-    if not _fun(t + h0, ytmp, iv, fv, w, ynew, st, fail_y, ff):
+    if not evaluate(t + h0, ytmp, iv, fv, w, ynew, st, fail_y, ff):
         st[1] = NON_FINITE_AT_START
         return
     for j in range(n):
@@ -329,13 +317,13 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
                 _combine(K, A[s], s, acc)
                 for j in range(n):
                     ytmp[j] = y[j] + acc[j] * h
-                if not _fun(t + C[s] * h, ytmp, iv, fv, w, K[s], st, fail_y, ff):
+                if not evaluate(t + C[s] * h, ytmp, iv, fv, w, K[s], st, fail_y, ff):
                     st[1] = NON_FINITE
                     return
             _combine(K, B, ns_, acc)
             for j in range(n):
                 ynew[j] = y[j] + h * acc[j]
-            if not _fun(t + h, ynew, iv, fv, w, K[ns_], st, fail_y, ff):
+            if not evaluate(t + h, ynew, iv, fv, w, K[ns_], st, fail_y, ff):
                 st[1] = NON_FINITE
                 return
             _combine(K, E5, ns_ + 1, e5)
@@ -379,7 +367,7 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
             _combine(K, AX[s - ns_ - 1], s, acc)
             for j in range(n):
                 ytmp[j] = y_old[j] + acc[j] * h
-            if not _fun(t_old + CX[s - ns_ - 1] * h, ytmp, iv, fv, w, K[s], st, fail_y, ff):
+            if not evaluate(t_old + CX[s - ns_ - 1] * h, ytmp, iv, fv, w, K[s], st, fail_y, ff):
                 st[1] = NON_FINITE
                 return
         for j in range(n):
@@ -451,7 +439,7 @@ def _rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y):
                 for j in range(n):
                     y1[j] = y[j] + h / 6 * (R[0, j] + 2 * R[1, j] + 2 * R[2, j] + R[3, j])
                 copy(y1, ytmp)
-            if not _fun(tt, ytmp, iv, fv, w, R[s], st, fail_y, ff):
+            if not evaluate(tt, ytmp, iv, fv, w, R[s], st, fail_y, ff):
                 st[1] = NON_FINITE_AT_START if s == 0 else NON_FINITE
                 st[3] = 4 * step
                 return
