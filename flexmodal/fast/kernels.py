@@ -296,21 +296,28 @@ def margins(Y, iv, fv, w, g):
     g[2] = m3 - p[TOL]
 
 
-@_jit
-def sample_signals(t, Y, iv, fv, meas, sv, u, dh, d):
+def sample_signals(t: np.ndarray, Y: np.ndarray, iv: np.ndarray, fv: np.ndarray, meas: np.ndarray,
+                   sv: np.ndarray, u: np.ndarray, dh: np.ndarray, d: np.ndarray) -> None:
     """The laws' signals at samples (rows of ``Y``) into the output arrays, as :func:`closed_loop_rhs`
     computes them (bit-identical) without forming the state derivative.
 
-    ``meas`` (n_t, 6 + 3 nq) sensor rows (layout of the module docstring), ``sv`` (n_t, 7) scalars
-    as in :func:`work_parts`, ``u``, ``dh``, ``d`` (n_t, nq).  The steppers call it at the end of
-    their run (inlined: no compiled function of its own); called from Python it compiles alone.
+    ``t`` (n_t,) s and ``Y`` (n_t, states) C-contiguous; ``meas`` (n_t, 6 + 3 nq) sensor rows (layout
+    of the module docstring), ``sv`` (n_t, 7) scalars as in :func:`work_parts`, ``u``, ``dh``, ``d``
+    (n_t, nq).  The steppers call it after their run.  The work array and the (unused) evaluation
+    counter are allocated here, in numpy: an int64 ``np.zeros`` inside a kernel compiles an
+    implementation of its own.
     """
-    w = work_arrays(iv)
+    _sample_signals(t, Y, iv, fv, work_arrays(iv), np.zeros(4, dtype=np.int64), meas, sv, u, dh, d)
+
+
+@_jit
+def _sample_signals(t, Y, iv, fv, w, count, meas, sv, u, dh, d):
+    """:func:`sample_signals` with its work array ``w`` and counter ``count`` (int64, 4) given."""
     W = _work(w, iv[IV_NQ])
     out = np.empty(0)
-    count, fail_t, fail_y = np.zeros(4, dtype=np.int64), np.empty(2), np.empty(0)  # unused bookkeeping
+    fail_t = np.empty(2)  # unused: with an empty ``out`` an evaluation cannot fail
     for k in range(t.size):
-        evaluate(t[k], Y[k], iv, fv, w, out, count, fail_y, fail_t)  # the laws only: no plant product
+        evaluate(t[k], Y[k], iv, fv, w, out, count, out, fail_t)  # the laws only: no plant product
         copy(W[0], meas[k])
         copy(W[2], u[k])
         copy(W[3], dh[k])
