@@ -417,12 +417,12 @@ def _rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y):
     t = 0.0
     h = 0.0
     step = 0
-    first = 0  # the first pass evaluates k1 at t = 0 (not counted, as RK4.__init__)
+    first = True  # the first pass evaluates k1 at t = 0 only (not counted, as FixedStep.__init__)
     while True:
-        if first > 0:
+        if not first:
             t_next = min(0.0 + (step + 1) * dt, t_final)
             h = t_next - t
-        for s in range(1 - first, 5):
+        for s in range(0 if first else 1, 1 if first else 5):  # then k2, k3, k4, f(t + h, y1) per step
             if s == 0:
                 tt = t
                 copy(y, ytmp)
@@ -443,8 +443,8 @@ def _rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y):
                 st[1] = NON_FINITE_AT_START if s == 0 else NON_FINITE
                 st[3] = 4 * step
                 return
-        if first == 0:
-            first = 1
+        if first:
+            first = False
             st[3] = 0
             continue
         t_old = t
