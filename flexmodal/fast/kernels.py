@@ -83,7 +83,7 @@ def zero(out, n):
         out[i] = 0.0
 
 
-@_inline
+@_internal
 def copy(src, dst):
     """``dst[:] = src`` (same sizes) as a loop."""
     for i in range(src.size):
