@@ -67,7 +67,7 @@ def _rms(v):
     return math.sqrt(s) / math.sqrt(v.size)
 
 
-@_inline
+@_internal
 def _combine(K, c, s, out):
     """``out[j] = sum_{r < s} K[r, j] c[r]``, summed in r order for each j (as a scalar loop over r
     would), with the state index innermost so that the loop vectorises."""
