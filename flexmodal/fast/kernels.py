@@ -13,13 +13,22 @@ affine split, or the causal estimate).
 Every kernel is ``numba.njit(cache=True)``: compiled once, then loaded from numba's on-disk
 cache (``__pycache__``) by later processes.  Compile time is spent per compiled function and
 per specialisation, and every compiled caller generates machine code again for what it links
-in: so the small helpers and the generated laws are inlined at numba's IR level
-(``inline="always"``, no function of their own), the closed loop (:func:`evaluate`) has one
-specialisation (its flags are runtime values, not literals), and array copies are loops (a
-slice assignment compiles numba's shape-mismatch error formatting).  numba's IR inlining copies
-the callee block by block, each copy with the callee's whole variable scope, so its cost grows as
-blocks x variables: only small functions are inlined, never a stepper's body.  Functions that
-only compiled code calls have no CPython wrapper (``no_cpython_wrapper=True``).
+in (numba links the callee's LLVM module into the caller's and optimises and emits it again), so
+the choices are measured ones (``flexmodal bench --case compile-first``, numba's compile events):
+
+* the generated laws and small straight-line helpers are inlined at numba's IR level
+  (``inline="always"``, no function of their own);
+* loops used at many sites (:func:`copy`, DOP853's stage sums) are one compiled function each:
+  inlined, each site is typed and lowered again;
+* nothing large is IR-inlined: numba copies the callee block by block, each copy with the callee's
+  whole variable scope (cost ~ blocks x variables), so a stepper body or :func:`evaluate` inlined
+  costs seconds; inlining :func:`margins` into the monitor cost ~2 s;
+* the closed loop (:func:`evaluate`) has one specialisation (its flags are runtime values, not
+  literals) and does the steppers' bookkeeping itself (a wrapper would link it once more);
+* no numpy function that compiles an implementation of its own where a loop or a constant does
+  (``argmin``, ``finfo``, ``ndarray.copy``, an int64 ``zeros``), and array copies are loops (a
+  slice assignment compiles numba's shape-mismatch error formatting);
+* functions only compiled code calls have no CPython wrapper (``no_cpython_wrapper=True``).
 """
 
 from __future__ import annotations

@@ -219,7 +219,12 @@ def _after_step(kind, t_old, t1, D, y_old, h, y1, iv, fv, w, g, tmp, t_eval, k, 
 def dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff, fail_y,
            s_meas, s_sv, s_u, s_dh, s_d) -> None:
     """:func:`_dop853`, then the laws' signals at its samples into ``s_*`` (rows as ``out_Y``; see
-    :func:`flexmodal.fast.kernels.sample_signals`)."""
+    :func:`flexmodal.fast.kernels.sample_signals`).
+
+    Two compiled calls from Python, not one compiled entry point: numba's IR inlining of the stepper
+    body into an entry point cost ~1.5 s of compile time, and the sampler compiled once serves both
+    methods (inlined into each stepper instead, the first process compiled ~0.5-1 s longer).
+    """
     _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff, fail_y)
     _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d)
 
