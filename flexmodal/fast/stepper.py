@@ -218,8 +218,8 @@ def _after_step(kind, t_old, t1, D, y_old, h, y1, iv, fv, w, g, tmp, t_eval, k, 
 
 def dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff, fail_y,
            s_meas, s_sv, s_u, s_dh, s_d) -> None:
-    """:func:`_dop853`, then the laws' signals at its samples into ``s_*`` (rows as ``out_Y``; see
-    :func:`flexmodal.fast.kernels.sample_signals`).
+    """``_dop853`` (the integration), then the laws' signals at its samples into ``s_*`` (rows as
+    ``out_Y``; see :func:`flexmodal.fast.kernels.sample_signals`).
 
     Two compiled calls from Python, not one compiled entry point: numba's IR inlining of the stepper
     body into an entry point cost ~1.5 s of compile time, and the sampler compiled once serves both
@@ -391,7 +391,7 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
 
 
 def rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y, s_meas, s_sv, s_u, s_dh, s_d) -> None:
-    """:func:`_rk4`, then the laws' signals at its samples (as :func:`dop853`)."""
+    """``_rk4`` (the integration), then the laws' signals at its samples (as :func:`dop853`)."""
     _rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y)
     _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d)
 
