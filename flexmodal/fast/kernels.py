@@ -13,10 +13,22 @@ affine split, or the causal estimate).
 Every kernel is ``numba.njit(cache=True)``: compiled once, then loaded from numba's on-disk
 cache (``__pycache__``) by later processes.  Compile time is spent per compiled function and
 per specialisation, and every compiled caller generates machine code again for what it links
-in: so the small helpers and the generated laws are inlined at numba's IR level
-(``inline="always"``, no function of their own), the closed loop (:func:`evaluate`) has one
-specialisation (its flags are runtime values, not literals), and array copies are loops (a
-slice assignment compiles numba's shape-mismatch error formatting).
+in (numba links the callee's LLVM module into the caller's and optimises and emits it again), so
+the choices are measured ones (``flexmodal bench --case compile-first``, numba's compile events):
+
+* the generated laws and small straight-line helpers are inlined at numba's IR level
+  (``inline="always"``, no function of their own);
+* loops used at many sites (:func:`copy`, DOP853's stage sums) are one compiled function each:
+  inlined, each site is typed and lowered again;
+* nothing large is IR-inlined: numba copies the callee block by block, each copy with the callee's
+  whole variable scope (cost ~ blocks x variables), so a stepper body or :func:`evaluate` inlined
+  costs seconds; inlining :func:`margins` into the monitor cost ~2 s;
+* the closed loop (:func:`evaluate`) has one specialisation (its flags are runtime values, not
+  literals) and does the steppers' bookkeeping itself (a wrapper would link it once more);
+* no numpy function that compiles an implementation of its own where a loop or a constant does
+  (``argmin``, ``finfo``, ``ndarray.copy``, an int64 ``zeros``), and array copies are loops (a
+  slice assignment compiles numba's shape-mismatch error formatting);
+* functions only compiled code calls have no CPython wrapper (``no_cpython_wrapper=True``).
 """
 
 from __future__ import annotations
@@ -35,6 +47,7 @@ __all__ = ["zero", "copy", "runtime_int", "csr_matvec", "row_value", "work_array
 
 _cache.ensure_fresh()
 _jit = numba.njit(cache=True, error_model="numpy")
+_internal = numba.njit(cache=True, error_model="numpy", no_cpython_wrapper=True)
 #: Small helpers: inlined into their callers at numba's IR level (no compiled function of their own).
 _inline = numba.njit(cache=True, error_model="numpy", inline="always")
 
@@ -79,7 +92,7 @@ def zero(out, n):
         out[i] = 0.0
 
 
-@_inline
+@_internal
 def copy(src, dst):
     """``dst[:] = src`` (same sizes) as a loop."""
     for i in range(src.size):
@@ -93,7 +106,7 @@ def runtime_int(iv, k):
     return iv[0] * 0 + k
 
 
-@_jit
+@_internal
 def csr_matvec(iv, fv, op, x, out):
     """``out[:rows] += M x[:cols]`` for operator ``op`` (0 A, 1 B, 2 C) of the packed model: CSR rows,
     or a column sweep over the dense transpose (column j non-zero in rows ``R[j, 0] <= i < R[j, 1]``);
@@ -137,7 +150,7 @@ def row_value(iv, fv, op, i, x, init):
     return init + s
 
 
-@_jit
+@_internal
 def _disturbances(t, k, x, p, d):
     if k == DIST_PAPER:
         for i in range(x.size):
@@ -177,15 +190,18 @@ def work_parts(w: np.ndarray, nq: int) -> tuple[np.ndarray, ...]:
     return tuple(np.split(w, o))
 
 
-@_jit
-def evaluate(t, Y, iv, fv, w, out):
+@_internal
+def evaluate(t, Y, iv, fv, w, out, st, fail_y, ff):
     """The closed loop at (t, Y) of the packed model (``iv``, ``fv``): the laws' signals into the
-    work array ``w`` and, if ``out`` is not empty, dY/dt
-    into ``out``.
+    work array ``w`` (the joint acceleration used by the laws, rad/s^2, last) and, if ``out`` is not
+    empty, dY/dt into ``out``.
 
     With an empty ``out`` only the joint-acceleration row of the plant's dynamics is formed (the exact
     theta'' the laws feed forward), bit-identical to the full evaluation's value.
-    Returns the joint acceleration used by the laws (rad/s^2).
+
+    The steppers' bookkeeping is done here too (a separate compiled function around this one would
+    generate its machine code once more): the evaluation is counted in ``st[3]``; if ``out`` is not
+    finite, ``t`` goes to ``ff[1]``, ``Y`` to ``fail_y`` and the result is False (else True).
     """
     ns, nq = iv[IV_NS], iv[IV_NQ]
     full = out.size > 0  # a runtime flag: one compiled specialisation serves both uses
@@ -242,7 +258,12 @@ def evaluate(t, Y, iv, fv, w, out):
         out[ns + 1] = phiL_dot(wxxxL, uL, eL, EIv, p[K2])
         for i in range(nq):
             out[ns + 2 + i] = phi_dot(meas[iw4 + i], uf[i], dh[i], EIv, p[K3])
-    return a
+    st[3] += 1
+    if not all_finite(out):
+        ff[1] = t
+        copy(Y, fail_y)
+        return False
+    return True
 
 
 @_inline
@@ -251,7 +272,8 @@ def closed_loop_rhs(t, Y, iv, fv, w, out):
 
     Returns the joint acceleration used by the laws (rad/s^2).
     """
-    return evaluate(t, Y, iv, fv, w, out)
+    evaluate(t, Y, iv, fv, w, out, np.zeros(4, dtype=np.int64), np.empty(Y.size), np.empty(2))
+    return w[w.size - 1]
 
 
 @_inline
@@ -263,7 +285,7 @@ def all_finite(v):
     return True
 
 
-@_jit
+@_internal
 def margins(Y, iv, fv, w, g):
     """Relative barrier margins minus the barrier tolerance into ``g`` (3,), as ``ClosedLoop.margins``."""
     nq = iv[IV_NQ]
@@ -283,20 +305,28 @@ def margins(Y, iv, fv, w, g):
     g[2] = m3 - p[TOL]
 
 
-@_inline
-def sample_signals(t, Y, iv, fv, meas, sv, u, dh, d):
+def sample_signals(t: np.ndarray, Y: np.ndarray, iv: np.ndarray, fv: np.ndarray, meas: np.ndarray,
+                   sv: np.ndarray, u: np.ndarray, dh: np.ndarray, d: np.ndarray) -> None:
     """The laws' signals at samples (rows of ``Y``) into the output arrays, as :func:`closed_loop_rhs`
     computes them (bit-identical) without forming the state derivative.
 
-    ``meas`` (n_t, 6 + 3 nq) sensor rows (layout of the module docstring), ``sv`` (n_t, 7) scalars
-    as in :func:`work_parts`, ``u``, ``dh``, ``d`` (n_t, nq).  The steppers call it at the end of
-    their run (inlined: no compiled function of its own); called from Python it compiles alone.
+    ``t`` (n_t,) s and ``Y`` (n_t, states) C-contiguous; ``meas`` (n_t, 6 + 3 nq) sensor rows (layout
+    of the module docstring), ``sv`` (n_t, 7) scalars as in :func:`work_parts`, ``u``, ``dh``, ``d``
+    (n_t, nq).  The steppers call it after their run.  The work array and the (unused) evaluation
+    counter are allocated here, in numpy: an int64 ``np.zeros`` inside a kernel compiles an
+    implementation of its own.
     """
-    w = work_arrays(iv)
+    _sample_signals(t, Y, iv, fv, work_arrays(iv), np.zeros(4, dtype=np.int64), meas, sv, u, dh, d)
+
+
+@_jit
+def _sample_signals(t, Y, iv, fv, w, count, meas, sv, u, dh, d):
+    """:func:`sample_signals` with its work array ``w`` and counter ``count`` (int64, 4) given."""
     W = _work(w, iv[IV_NQ])
     out = np.empty(0)
+    fail_t = np.empty(2)  # unused: with an empty ``out`` an evaluation cannot fail
     for k in range(t.size):
-        evaluate(t[k], Y[k], iv, fv, w, out)  # the laws only: no full plant product
+        evaluate(t[k], Y[k], iv, fv, w, out, count, out, fail_t)  # the laws only: no plant product
         copy(W[0], meas[k])
         copy(W[2], u[k])
         copy(W[3], dh[k])

@@ -24,7 +24,7 @@ import numba
 import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
-from .kernels import all_finite, copy, evaluate, margins, runtime_int, sample_signals, work_arrays
+from .kernels import copy, evaluate, margins, runtime_int, sample_signals, work_arrays
 
 __all__ = ["dop853", "rk4", "DOP853_TABLES", "OK", "BARRIER", "NON_FINITE", "FAILED",
            "NON_FINITE_AT_START"]
@@ -49,21 +49,14 @@ DOP853_TABLES = (np.ascontiguousarray(_dop.A[:_NS, :_NS]), np.ascontiguousarray(
                  np.ascontiguousarray(_dop.E5), np.ascontiguousarray(_dop.D),
                  np.ascontiguousarray(_dop.A[_NS + 1:]), np.ascontiguousarray(_dop.C[_NS + 1:]))
 
+#: Machine epsilon of float64, a constant of the compiled code (``np.finfo`` inside a kernel compiles
+#: an implementation of its own).
+_EPS = float(np.finfo(np.float64).eps)
+
 _jit = numba.njit(cache=True, error_model="numpy")
+_internal = numba.njit(cache=True, error_model="numpy", no_cpython_wrapper=True)
 #: Small helpers: inlined into their callers at numba's IR level (see :mod:`flexmodal.fast.kernels`).
 _inline = numba.njit(cache=True, error_model="numpy", inline="always")
-
-
-@_jit
-def _fun(t, y, iv, fv, w, out, st, fail_y, ff):
-    """One closed-loop evaluation; counts it; on a non-finite result records (t, y), returns False."""
-    evaluate(t, y, iv, fv, w, out)
-    st[3] += 1
-    if not all_finite(out):
-        ff[1] = t
-        copy(y, fail_y)
-        return False
-    return True
 
 
 @_inline
@@ -74,7 +67,7 @@ def _rms(v):
     return math.sqrt(s) / math.sqrt(v.size)
 
 
-@_inline
+@_internal
 def _combine(K, c, s, out):
     """``out[j] = sum_{r < s} K[r, j] c[r]``, summed in r order for each j (as a scalar loop over r
     would), with the state index innermost so that the loop vectorises."""
@@ -116,7 +109,7 @@ def _dense_hermite(y0, y1, f0, f1, t0, h, t, out):
         out[j] = h00 * y0[j] + h10 * h * f0[j] + h01 * y1[j] + h11 * h * f1[j]
 
 
-@_jit
+@_internal
 def _dense(kind, D, y_old, t0, h, t, out):
     """Dense output: kind 0 DOP853 (D = F, y_old), kind 1 Hermite (D rows y0, y1, f0, f1)."""
     if kind == 0:
@@ -125,14 +118,25 @@ def _dense(kind, D, y_old, t0, h, t, out):
         _dense_hermite(D[0], D[1], D[2], D[3], t0, h, t, out)
 
 
-@_jit
+@_inline
+def _argmin(g):
+    """``np.argmin(g)`` as a loop (the first smallest entry, or the first NaN): numpy's ``argmin``
+    would compile an implementation of its own."""
+    i = 0
+    for j in range(1, g.size):
+        if not math.isnan(g[i]) and (g[j] < g[i] or math.isnan(g[j])):
+            i = j
+    return i
+
+
+@_inline
 def _monitor_at(kind, t, D, y_old, t0, h, iv, fv, w, g, tmp, i):
     _dense(kind, D, y_old, t0, h, t, tmp)
     margins(tmp, iv, fv, w, g)
     return g[i]
 
 
-@_jit
+@_inline
 def _brent(kind, a, b, D, y_old, t0, h, iv, fv, w, g, tmp, i, xtol, rtol, maxiter):
     """Root of margin i on [a, b] by Brent's method (bracket assumed); -1.0 if no sign change."""
     xpre, xcur = a, b
@@ -178,7 +182,7 @@ def _brent(kind, a, b, D, y_old, t0, h, iv, fv, w, g, tmp, i, xtol, rtol, maxite
     return xcur
 
 
-@_jit
+@_internal
 def _after_step(kind, t_old, t1, D, y_old, h, y1, iv, fv, w, g, tmp, t_eval, k, out_t, out_Y, st, ff):
     """Monitor, locate a crossing, sample; returns the next t_eval index (st[0] samples, st[1] status)."""
     margins(y1, iv, fv, w, g)
@@ -188,9 +192,9 @@ def _after_step(kind, t_old, t1, D, y_old, h, y1, iv, fv, w, g, tmp, t_eval, k, 
         if g[j] <= 0.0:
             hit = True
     if hit:
-        i = np.argmin(g)  # not a literal: one compiled _brent
+        i = _argmin(g)
         t_stop = _brent(kind, t_old, t1, D, y_old, t_old, h, iv, fv, w, g, tmp, i, 1e-12,
-                        4.0 * np.finfo(np.float64).eps, 100)
+                        4.0 * _EPS, 100)
         if t_stop < 0.0:
             t_stop = t1
         st[2] = i
@@ -212,23 +216,26 @@ def _after_step(kind, t_old, t1, D, y_old, h, y1, iv, fv, w, g, tmp, t_eval, k, 
     return k
 
 
-@_jit
 def dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff, fail_y,
-           s_meas, s_sv, s_u, s_dh, s_d):
-    """``_dop853``, then the laws' signals at its samples into ``s_*`` (rows as ``out_Y``; see
-    :func:`flexmodal.fast.kernels.sample_signals`): one compiled entry point per method."""
+           s_meas, s_sv, s_u, s_dh, s_d) -> None:
+    """``_dop853`` (the integration), then the laws' signals at its samples into ``s_*`` (rows as
+    ``out_Y``; see :func:`flexmodal.fast.kernels.sample_signals`).
+
+    Two compiled calls from Python, not one compiled entry point: numba's IR inlining of the stepper
+    body into an entry point cost ~1.5 s of compile time, and the sampler compiled once serves both
+    methods (inlined into each stepper instead, the first process compiled ~0.5-1 s longer).
+    """
     _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff, fail_y)
     _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d)
 
 
-@_inline
-def _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d):
+def _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d) -> None:
     if st[1] != NON_FINITE_AT_START:
-        n = st[0]
+        n = int(st[0])
         sample_signals(out_t[:n], out_Y[:n], iv, fv, s_meas, s_sv, s_u, s_dh, s_d)
 
 
-@_inline
+@_jit
 def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff,
             fail_y):
     """Integrate the closed loop of the packed model (``iv``, ``fv``: :func:`flexmodal.fast.model.pack`)
@@ -244,7 +251,8 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
     tmp = np.empty(n)
     ns_ = A.shape[0]
     K = np.empty((16, n))
-    y = y0.copy()
+    y = np.empty(n)
+    copy(y0, y)
     ynew = np.empty(n)
     ytmp = np.empty(n)
     scale = np.empty(n)
@@ -260,10 +268,10 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
     out_t[0] = 0.0
     copy(y0, out_Y[0])
     k = 1 if t_eval.size > 0 and t_eval[0] <= 0.0 else 0
-    rtol = max(rtol, 100 * np.finfo(np.float64).eps)
+    rtol = max(rtol, 100 * _EPS)
     t = 0.0
     # first evaluation and the initial step (scipy's select_initial_step, order 7)
-    if not _fun(t, y, iv, fv, w, f, st, fail_y, ff):
+    if not evaluate(t, y, iv, fv, w, f, st, fail_y, ff):
         st[1] = NON_FINITE_AT_START
         return
     for j in range(n):
@@ -278,7 +286,7 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
     h0 = min(h0, t_final)
     for j in range(n):
         ytmp[j] = y[j] + h0 * f[j]
-    if not _fun(t + h0, ytmp, iv, fv, w, ynew, st, fail_y, ff):
+    if not evaluate(t + h0, ytmp, iv, fv, w, ynew, st, fail_y, ff):
         st[1] = NON_FINITE_AT_START
         return
     for j in range(n):
@@ -314,13 +322,13 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
                 _combine(K, A[s], s, acc)
                 for j in range(n):
                     ytmp[j] = y[j] + acc[j] * h
-                if not _fun(t + C[s] * h, ytmp, iv, fv, w, K[s], st, fail_y, ff):
+                if not evaluate(t + C[s] * h, ytmp, iv, fv, w, K[s], st, fail_y, ff):
                     st[1] = NON_FINITE
                     return
             _combine(K, B, ns_, acc)
             for j in range(n):
                 ynew[j] = y[j] + h * acc[j]
-            if not _fun(t + h, ynew, iv, fv, w, K[ns_], st, fail_y, ff):
+            if not evaluate(t + h, ynew, iv, fv, w, K[ns_], st, fail_y, ff):
                 st[1] = NON_FINITE
                 return
             _combine(K, E5, ns_ + 1, e5)
@@ -364,7 +372,7 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
             _combine(K, AX[s - ns_ - 1], s, acc)
             for j in range(n):
                 ytmp[j] = y_old[j] + acc[j] * h
-            if not _fun(t_old + CX[s - ns_ - 1] * h, ytmp, iv, fv, w, K[s], st, fail_y, ff):
+            if not evaluate(t_old + CX[s - ns_ - 1] * h, ytmp, iv, fv, w, K[s], st, fail_y, ff):
                 st[1] = NON_FINITE
                 return
         for j in range(n):
@@ -382,14 +390,13 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
             return
 
 
-@_jit
-def rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y, s_meas, s_sv, s_u, s_dh, s_d):
-    """``_rk4``, then the laws' signals at its samples (as :func:`dop853`)."""
+def rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y, s_meas, s_sv, s_u, s_dh, s_d) -> None:
+    """``_rk4`` (the integration), then the laws' signals at its samples (as :func:`dop853`)."""
     _rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y)
     _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d)
 
 
-@_inline
+@_jit
 def _rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y):
     """Classical RK4 with fixed step ``dt`` (last step shortened), as :class:`flexmodal.integrate.RK4`.
 
@@ -400,7 +407,8 @@ def _rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y):
     w = work_arrays(iv)
     g = np.empty(3)
     tmp = np.empty(n)
-    y = y0.copy()
+    y = np.empty(n)
+    copy(y0, y)
     R = np.empty((5, n))
     y1 = np.empty(n)
     ytmp = np.empty(n)
@@ -414,12 +422,12 @@ def _rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y):
     t = 0.0
     h = 0.0
     step = 0
-    first = 0  # the first pass evaluates k1 at t = 0 (not counted, as RK4.__init__)
+    first = True  # the first pass evaluates k1 at t = 0 only (not counted, as FixedStep.__init__)
     while True:
-        if first > 0:
+        if not first:
             t_next = min(0.0 + (step + 1) * dt, t_final)
             h = t_next - t
-        for s in range(1 - first, 5):
+        for s in range(0 if first else 1, 1 if first else 5):  # then k2, k3, k4, f(t + h, y1) per step
             if s == 0:
                 tt = t
                 copy(y, ytmp)
@@ -436,12 +444,12 @@ def _rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y):
                 for j in range(n):
                     y1[j] = y[j] + h / 6 * (R[0, j] + 2 * R[1, j] + 2 * R[2, j] + R[3, j])
                 copy(y1, ytmp)
-            if not _fun(tt, ytmp, iv, fv, w, R[s], st, fail_y, ff):
+            if not evaluate(tt, ytmp, iv, fv, w, R[s], st, fail_y, ff):
                 st[1] = NON_FINITE_AT_START if s == 0 else NON_FINITE
                 st[3] = 4 * step
                 return
-        if first == 0:
-            first = 1
+        if first:
+            first = False
             st[3] = 0
             continue
         t_old = t
