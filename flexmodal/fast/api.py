@@ -137,7 +137,7 @@ def _run(scenario: Scenario, loop: ClosedLoop, M, t_start: float, progress) -> S
     if M.dist_kind == DIST_CALLBACK:
         kernels.set_callback(scenario.disturbances)
     samples = _sample_arrays(M, out_t.size)
-    try:  # one compiled entry point per method (integration + the signals at the samples)
+    try:  # per method: the compiled integration, then the compiled signals at its samples
         if method == "rk4":
             stepper.rk4(M.iv, M.fv, Y0, float(scenario.t_final), float(s.dt), t_eval, out_t, out_Y, st, ff,
                         fail_y, *samples)
