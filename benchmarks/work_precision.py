@@ -319,6 +319,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--results", type=Path, default=RESULTS, help="data folder")
     parser.add_argument("--docs", type=Path, default=DOCS, help="figure folder")
     args = parser.parse_args(argv)
+    from flexmodal.heap import keep_freed_memory
+
+    keep_freed_memory()  # as `flexmodal bench` (the command line) does
     wp_file, sc_file = args.results / "work_precision.json", args.results / "scaling.json"
     wp_fast = args.results / "work_precision_fast.json"
     if not args.replot:
