@@ -524,6 +524,35 @@ def compile_cached_run(ctx: Context) -> dict[str, Any]:
             "load_cpu_s": data["first_call_overhead_cpu_s"], **data}
 
 
+#: Runs of a ``sweep-fast-workers<W>`` repeat (the 20 s paper scenario at N = 8, EI drawn in
+#: [1.95, 2.05] N m^2, as :mod:`benchmarks.sweep_throughput`).
+SWEEP_RUNS = 64
+
+
+def sweep_run(workers: int) -> Callable[[Context], dict[str, Any]]:
+    """A case function timing one sweep of :data:`SWEEP_RUNS` runs on the fast backend.
+
+    ``wall_time_s`` is the sweep on a started, warm executor (a process pool for ``workers > 1``, in
+    this process for 1): :func:`benchmarks.sweep_throughput.measure`'s ``runs_s``; ``runs_per_s`` is
+    ``SWEEP_RUNS / wall_time_s`` of the repeat (the target is judged on the median wall time:
+    50 runs/s is 64 runs in at most 1.28 s); ``total_time_s`` adds the executor's start and warm-up.
+    """
+    def run(ctx: Context) -> dict[str, Any]:
+        if importlib.util.find_spec("numba") is None:
+            raise SkipCase("numba is not installed (pip install flexmodal[fast])")
+        from flexmodal.heap import keep_freed_memory
+
+        from .sweep_throughput import measure
+
+        keep_freed_memory()  # as `flexmodal sweep` does (its driver and workers)
+        rec = measure("workers-1" if workers == 1 else "workers-2", "fast", SWEEP_RUNS, 1)
+        return {"wall_time_s": rec["runs_s"], "runs_per_s": rec["runs_per_s"], "total_time_s": rec["total_s"],
+                "sum_run_cpu_time_s": rec["all"]["sum_run_cpu_s"][0], "n_runs": SWEEP_RUNS,
+                "workers": workers}
+
+    return run
+
+
 # ---- the case list ---------------------------------------------------------------------------
 _N8_TARGET = "<= 0.2 s with theta error <= 1e-6 rad; >= 30x faster than fd-paper, smaller errors"
 _N8_LIMITS = (Limit("wall_time_s_median", "<=", 0.2), Limit("theta_error", "<=", 1e-6),
@@ -624,6 +653,14 @@ def all_cases() -> list[Case]:
         Case("openloop-N16", openloop_run(16), 20, 5,
              "the same with N=16 (PyInduct 0.5.2: 11.1 s a process)", target="<= 20 ms after imports",
              limits=(Limit("wall_time_s_median", "<=", 0.020),)),
+        Case("sweep-fast-workers1", sweep_run(1), 3, 3,
+             f"sweep of {SWEEP_RUNS} paper runs (20 s, N=8, EI in [1.95, 2.05]) on the fast backend, "
+             "--workers 1 (in this process); runs_per_s"),
+        Case("sweep-fast-workers2", sweep_run(2), 3, 3,
+             "the same sweep with --workers 2 (a process pool); runs_per_s",
+             target=">= 50 runs/s on 2 workers",
+             limits=(Limit("wall_time_s_median", "<=", SWEEP_RUNS / 50.0),),
+             compare_to="sweep-fast-workers1"),
         Case("compile-first", compile_first_run, 1, 1,
              "fresh process, empty numba cache: first calls of compiled DOP853 and RK4 (compile_s)",
              target="compile <= 10 s", limits=(Limit("compile_s", "<=", 10.0),)),

@@ -72,6 +72,8 @@ def run_case(case: Case, ctx: Context, repeats: int,
         return _with_target(case, record)
     record.update(summarize([r["wall_time_s"] for r in runs]))
     record["wall_times_s"] = [r["wall_time_s"] for r in runs]
+    if "n_runs" in runs[-1]:  # a sweep case: its throughput at the median wall time
+        record["runs_per_s_median"] = runs[-1]["n_runs"] / record["wall_time_s_median"]
     for key, value in runs[-1].items():
         if key == "wall_time_s":
             continue

@@ -111,6 +111,10 @@ def test_targets_are_the_issue_targets():
     assert by["modes-100"].limits[0].limit == 0.020
     assert by["assembly-N50"].limits[0].limit == 0.050
     assert by["rss-paper"].limits[0] == Limit("peak_rss_mb", "<=", 250.0)
+    # issue 14: sweep throughput >= 50 runs/s on 2 workers, i.e. SWEEP_RUNS runs in <= SWEEP_RUNS / 50 s
+    assert by["sweep-fast-workers2"].limits == (Limit("wall_time_s_median", "<=", bc.SWEEP_RUNS / 50.0),)
+    assert by["sweep-fast-workers2"].compare_to == "sweep-fast-workers1"
+    assert {"sweep-fast-workers1", "sweep-fast-workers2"} <= set(quick_case_names())
 
 
 # ---- records, comparisons, targets --------------------------------------------------------------
@@ -123,6 +127,12 @@ def _fake(name, walls, extras=None, **kw):
         return {"wall_time_s": next(it), **(extras or {})}
 
     return Case(name, run, repeats=len(walls), quick_repeats=1, description=f"fake {name}", **kw)
+
+
+def test_sweep_case_record_has_its_throughput_at_the_median():
+    case = _fake("sweep-x", [2.0, 1.0, 4.0], {"n_runs": 64, "runs_per_s": 16.0})
+    rec = runner.run_case(case, Context(), 3)
+    assert rec["wall_time_s_median"] == 2.0 and rec["runs_per_s_median"] == 32.0
 
 
 def test_limit_check():
