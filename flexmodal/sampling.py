@@ -10,6 +10,7 @@ outputs.  Plants build samplers through :meth:`flexmodal.plant_protocol.Plant.sa
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -160,7 +161,7 @@ class Sampler:
                 else:
                     args.append(items[int(arg)])
             body.append("    return make(" + ", ".join(args) + ")")
-        exec("\n".join(body), ns)  # noqa: S102  (generated from ints and slices, see above)
+        exec(_code("\n".join(body)), ns)  # noqa: S102  (generated from ints and slices, see above)
         return ns["_call"]
 
     def many(self, Y: np.ndarray) -> tuple:
@@ -180,6 +181,13 @@ class Sampler:
     def as_dict(self, values: tuple) -> dict[str, object]:
         """``{name: value}`` of a call's output."""
         return dict(zip(self.names, values, strict=True))
+
+
+@functools.lru_cache(maxsize=256)
+def _code(source: str):
+    """The compiled code object of a reader's source: the same readings of another plant of the same
+    layout give the same text, so each text is compiled once (~0.1 ms a reader, 4 a paper run)."""
+    return compile(source, "<flexmodal sampler>", "exec")
 
 
 def _rows_apply(M, X: np.ndarray):
