@@ -3,9 +3,11 @@
 A paper run allocates some tens of arrays of 0.1-3 MB (the samples and the result signals:
 2001 samples x 56 nodes is 0.9 MB).  glibc serves each from its heap, returns the top of the
 heap to the system as soon as more than ~2x the largest recent allocation is free, and maps
-the next one back in page by page: on the 2-core VM that is ~6 000 page faults a run, and a
-run on the compiled path spends about 10 % of its time in them (measured: 33.5 -> 29.9 ms a
-run, 129 000 -> 28 000 page faults over 30 runs).  :func:`keep_freed_memory` fixes the two
+the next one back in page by page: on the 2-core VM that is ~2 000-3 300 page faults a run on the
+compiled path (~5 600 on the numpy path), and kept it is 3-20 (90 at most on the numpy path).
+In paired runs (``python -m flexmodal.benchmarks.heap_policy``) a compiled run got 5-10 % faster
+(33.5 -> 29.9 ms under load, ~28.5 -> 27.5 ms idle); on the numpy path the gain is within the
+machine's noise.  :func:`keep_freed_memory` fixes the two
 thresholds (``M_MMAP_THRESHOLD`` 32 MiB: smaller arrays come from the heap;
 ``M_TRIM_THRESHOLD`` 256 MiB: up to that much freed heap is kept for reuse), so the second and
 later runs of a process reuse the pages of the first.  The price is resident memory: a process
