@@ -7,12 +7,31 @@ import numpy as np
 from .backends import NUMPY
 from .controllers.paper_laws import lyapunov_channel
 
-__all__ = ["channel_V", "lyapunov_parts", "decay_rate_bound"]
+__all__ = ["channel_V", "lyapunov_parts", "decay_rate_bound", "BLOCK"]
+
+
+#: Entries of a row block of :func:`channel_V` (32 768 doubles, 256 kB: a dozen temporaries of one
+#: block stay in a core's 2 MB L2 cache).
+BLOCK = 32768
 
 
 def channel_V(e, e_dot, inertia: float, B) -> np.ndarray:
-    """``1/2 J S^2 Lam + 1/2 e^2 Lam + 1/2 e^2`` (eqs. 28-30 integrand), with S = e + e_dot."""
-    return lyapunov_channel(NUMPY, np.asarray(e, dtype=float), np.asarray(e_dot, dtype=float), inertia, B)
+    """``1/2 J S^2 Lam + 1/2 e^2 Lam + 1/2 e^2`` (eqs. 28-30 integrand), with S = e + e_dot.
+
+    A field (2-D ``e``, time on the first axis) larger than :data:`BLOCK` entries is evaluated in
+    blocks of rows: the law's ~17 elementwise passes then run in cache instead of streaming a
+    2 001 x 162 array (2.6 MB at N = 32) through memory each time (the integrand's 8.4 ms at N = 32).
+    Every entry is the same elementwise computation, so the values are bit-identical.
+    """
+    e = np.asarray(e, dtype=float)
+    e_dot = np.asarray(e_dot, dtype=float)
+    if e.ndim < 2 or e.shape != e_dot.shape or e.size <= BLOCK:
+        return lyapunov_channel(NUMPY, e, e_dot, inertia, B)
+    out = np.empty(e.shape)
+    step = max(1, BLOCK // e.shape[-1])
+    for i in range(0, e.shape[0], step):
+        out[i:i + step] = lyapunov_channel(NUMPY, e[i:i + step], e_dot[i:i + step], inertia, B)
+    return out
 
 
 def lyapunov_parts(*, e1, e1_dot, e2, e2_dot, e3, e3_dot, weights, I_h, m, rho, B1, B2, B3,

@@ -113,3 +113,22 @@ def test_the_checker_gets_its_laws_from_the_plug_in():
     assert sym["phi_dot"] == S.phi_dot_expr(P.w_xxxx, P.u, P.d_hat, P.EI, P.k3)
     # du/dtheta'' of the law is state independent (the closed loop's exact theta'' solve relies on it)
     assert sp.diff(sym["u"], P.theta_dd) == P.rho * P.x and sp.diff(sym["uL"], P.theta_dd) == P.m * P.L
+
+
+def test_channel_v_in_row_blocks_is_the_law_bit_for_bit():
+    """A field larger than lyapunov.BLOCK is evaluated in row blocks (cache); same floats as whole."""
+    import numpy as np
+
+    from flexmodal import lyapunov
+    from flexmodal.backends import NUMPY
+    from flexmodal.controllers.paper_laws import lyapunov_channel
+
+    rng = np.random.default_rng(7)
+    nt, nq = 2001, 162  # N = 32's node count: 324 162 entries, ten blocks of 202 rows
+    B3 = np.linspace(0.0, 0.02, nq)  # a zero bound at the clamped root, as B3(0) may be
+    e = B3 * rng.uniform(-0.95, 0.95, size=(nt, nq))  # inside the bounds (e = 0 where B3 = 0)
+    e_dot = rng.normal(scale=1e-2, size=(nt, nq))
+    whole = lyapunov_channel(NUMPY, e, e_dot, 0.3, B3)
+    assert e.size > lyapunov.BLOCK and np.all(np.isfinite(whole))
+    assert np.array_equal(lyapunov.channel_V(e, e_dot, 0.3, B3), whole)  # elementwise: bit-identical
+    assert np.array_equal(lyapunov.channel_V(e[:5], e_dot[:5], 0.3, B3), whole[:5])  # one block
