@@ -14,7 +14,9 @@ the paper run).  Two parts:
     Dask); runs per second.  The numpy backend's runs per second come from the scaling part.
     Target: at least 50 runs/s on 2 workers.
 
-Each case runs the whole sweep into a fresh folder, ``repeats`` times, and keeps the best of
+Each case runs the whole sweep into a fresh folder, ``repeats`` times, the cases taking turns in
+every round (so that a slow stretch of the shared machine, which lasts minutes, falls on all of them;
+``ratios[...]["per_round"]`` gives the ratios within each round), and keeps the best of
 
 * ``start_s``: making the executor (the pool is forked at its first run; a LocalCluster starts
   in its ``prepare``, so its start is in ``warm_s``);
@@ -81,42 +83,58 @@ def _cpu() -> tuple[float, float]:
     return t.user + t.system, t.children_user + t.children_system
 
 
-def measure(name: str, backend: str, n: int, repeats: int) -> dict:
-    """Best ``start_s``, ``warm_s``, ``runs_s`` and ``total_s`` of ``repeats`` sweeps of ``n`` runs."""
+_KEYS = ("start_s", "warm_s", "runs_s", "total_s", "cpu_self_s", "cpu_children_s", "sum_run_wall_s",
+         "sum_run_cpu_s")
+
+
+def sweep_once(name: str, backend: str, n: int) -> dict[str, float]:
+    """One sweep of ``n`` runs on executor ``name``: the :data:`_KEYS` of the module docstring."""
     spec = parse_spec(SPEC.format(backend=backend, n=n), "throughput")
-    rec: dict = {"executor": name, "backend": backend, "n_runs": n, "load_average_before": load_average()}
-    keys = ("start_s", "warm_s", "runs_s", "total_s", "cpu_self_s", "cpu_children_s", "sum_run_wall_s",
-            "sum_run_cpu_s")
-    every: dict[str, list[float]] = {k: [] for k in keys}
-    for _ in range(repeats):
-        folder = Path(tempfile.mkdtemp(prefix="flexmodal-sweep-bench-"))
-        try:
-            c0 = _cpu()
-            t0 = time.perf_counter()
-            ex = {**EXECUTORS, **SPAWN}[name]()
-            t1 = time.perf_counter()
-            ex.prepare(functools.partial(warm_up, backend))
-            if isinstance(ex, InProcess):  # its prepare does nothing (the first run imports): do it
-                warm_up(backend)           # here, so that every case's runs_s starts warm
-            t2 = time.perf_counter()
-            outcome = run_sweep(spec, folder, ex)  # closes the executor (workers reaped)
-            t3 = time.perf_counter()
-            c1 = _cpu()
-        finally:
-            shutil.rmtree(folder, ignore_errors=True)
-        assert outcome.done == n and outcome.failed == 0, outcome
-        assert all(r["backend"] == backend for r in outcome.rows), "the fast path fell back to numpy"
-        for k, v in zip(keys, (t1 - t0, t2 - t1, t3 - t2, t3 - t0, c1[0] - c0[0], c1[1] - c0[1],
-                               sum(r["run_wall_time_s"] for r in outcome.rows),
-                               sum(r["run_cpu_time_s"] for r in outcome.rows)), strict=True):
-            every[k].append(v)
+    folder = Path(tempfile.mkdtemp(prefix="flexmodal-sweep-bench-"))
+    try:
+        c0 = _cpu()
+        t0 = time.perf_counter()
+        ex = {**EXECUTORS, **SPAWN}[name]()
+        t1 = time.perf_counter()
+        ex.prepare(functools.partial(warm_up, backend))
+        if isinstance(ex, InProcess):  # its prepare does nothing (the first run imports): do it
+            warm_up(backend)           # here, so that every case's runs_s starts warm
+        t2 = time.perf_counter()
+        outcome = run_sweep(spec, folder, ex)  # closes the executor (workers reaped)
+        t3 = time.perf_counter()
+        c1 = _cpu()
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+    assert outcome.done == n and outcome.failed == 0, outcome
+    assert all(r["backend"] == backend for r in outcome.rows), "the fast path fell back to numpy"
+    return dict(zip(_KEYS, (t1 - t0, t2 - t1, t3 - t2, t3 - t0, c1[0] - c0[0], c1[1] - c0[1],
+                            sum(r["run_wall_time_s"] for r in outcome.rows),
+                            sum(r["run_cpu_time_s"] for r in outcome.rows)), strict=True))
+
+
+def summarise(name: str, backend: str, n: int, repeats: list[dict[str, float]]) -> dict:
+    """The record of a case: the best (smallest) ``start_s``, ``warm_s``, ``runs_s``, ``total_s`` of its
+    repeats, the runs per second on them, and every repeat's values under ``all``."""
+    every = {k: [r[k] for r in repeats] for k in _KEYS}
+    rec: dict = {"executor": name, "backend": backend, "n_runs": n}
     for k in ("start_s", "warm_s", "runs_s", "total_s"):
         rec[k] = min(every[k])
     rec["runs_per_s"] = n / rec["runs_s"]
     rec["runs_per_s_total"] = n / rec["total_s"]
     rec["all"] = every
-    rec["load_average_after"] = load_average()
     return rec
+
+
+def measure(name: str, backend: str, n: int, repeats: int) -> dict:
+    """Best ``start_s``, ``warm_s``, ``runs_s`` and ``total_s`` of ``repeats`` sweeps of ``n`` runs, one
+    after the other (the bench case of one executor; :func:`main` interleaves the executors)."""
+    before = load_average()
+    rec = summarise(name, backend, n, [sweep_once(name, backend, n) for _ in range(repeats)])
+    return {**rec, "load_average_before": before, "load_average_after": load_average()}
+
+
+def _ratios(a: list[float], b: list[float]) -> list[float]:
+    return [x / y for x, y in zip(a, b, strict=True)]
 
 
 def _line(r: dict) -> str:
@@ -148,9 +166,21 @@ def main(argv: list[str] | None = None) -> int:
         cases += [(name, "numpy", 32) for name in names]
     if args.only in (None, "rate"):
         cases += [(name, "fast", args.rate_runs) for name in names]
-    for name, backend, n in cases:
-        records.append(measure(name, backend, n, args.repeats))
-        print(_line(records[-1]), file=sys.stderr)
+    # the executors take turns in every round (workers 1, 2, dask, then again), so that a slow
+    # stretch of the shared machine falls on all of them instead of on whichever case ran then
+    done: dict[tuple, list[dict[str, float]]] = {c: [] for c in cases}
+    loads: dict[tuple, list] = {c: [] for c in cases}
+    for rnd in range(args.repeats):
+        for case in cases:
+            loads[case].append(load_average())
+            done[case].append(sweep_once(*case))
+            r = summarise(*case, done[case][-1:])
+            print(f"round {rnd + 1}/{args.repeats}: " + _line({**r, "load_average_before": loads[case][-1],
+                                                                  "load_average_after": load_average()}),
+                  file=sys.stderr)
+    for case in cases:
+        records.append({**summarise(*case, done[case]), "load_average_before": loads[case][0],
+                        "load_averages": loads[case]})
     by = {(r["executor"], r["backend"]): r for r in records}
     ratios = {}
     for backend in ("numpy", "fast"):
@@ -163,6 +193,11 @@ def main(argv: list[str] | None = None) -> int:
             "dask_over_pool_runs": dask["runs_s"] / two["runs_s"],
             "dask_over_pool_total": dask["total_s"] / two["total_s"],
             "runs_per_s": {e: by[(e, backend)]["runs_per_s"] for e in names},
+            # the same ratios within each round (the executors ran minutes apart at most)
+            "per_round": {
+                "speedup_workers2_vs_1_runs": _ratios(one["all"]["runs_s"], two["all"]["runs_s"]),
+                "dask_over_pool_total": _ratios(dask["all"]["total_s"], two["all"]["total_s"]),
+            },
         }
         if (*SPAWN, backend) in by:
             spawn = by[(*SPAWN, backend)]
