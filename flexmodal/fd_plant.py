@@ -524,8 +524,8 @@ class FDPlant(SamplerMixin):
 
         The spline through (0, 0) and the node values with the homogeneous end conditions is
         linear in the values, so interpolating the n unit vectors once gives the map; a trajectory of
-        2001 samples is then one product instead of a spline fit per sample (12.7 ms -> 1.9 ms at
-        dx = 0.025 m onto 101 points; the same numbers to ~1e-15 relative: rounding).
+        2001 samples is then one product instead of a spline fitted to all 2001 samples' node values
+        (12.7 ms -> 1.9 ms at dx = 0.025 m onto 101 points; the same numbers to ~1e-15 relative).
         """
         n = self.n
         unit = np.concatenate([np.zeros((1, n)), np.eye(n)], axis=0)

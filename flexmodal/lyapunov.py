@@ -20,7 +20,7 @@ def channel_V(e, e_dot, inertia: float, B) -> np.ndarray:
 
     A field (2-D ``e``, time on the first axis) larger than :data:`BLOCK` entries is evaluated in
     blocks of rows: the law's ~17 elementwise passes then run in cache instead of streaming a
-    2 001 x 162 array (2.6 MB at N = 32) through memory each time (the integrand's 8.4 ms at N = 32).
+    2 001 x 162 array (2.6 MB at N = 32) through memory each time (4.6 -> 3.5 ms at N = 32).
     Every entry is the same elementwise computation, so the values are bit-identical.
     """
     e = np.asarray(e, dtype=float)

@@ -102,6 +102,15 @@ class InProcess:
         return None
 
 
+def _start_method(requested: str | None) -> str:
+    """``requested``, checked, or ``"fork"`` where the platform has it (else its first method)."""
+    methods = multiprocessing.get_all_start_methods()
+    method = requested or ("fork" if "fork" in methods else methods[0])
+    if method not in methods:
+        raise ValueError(f"start_method must be one of {', '.join(methods)}, got {requested!r}")
+    return method
+
+
 def _init_worker(prepare: Callable[[], Any] | None) -> None:
     """A pool worker's initializer: Ctrl-C is the driver's, one BLAS thread, freed memory kept
     (:func:`flexmodal.heap.keep_freed_memory`), then the warm-up."""
@@ -123,10 +132,7 @@ class ProcessPool:
     """
 
     def __init__(self, workers: int, start_method: str | None = None) -> None:
-        methods = multiprocessing.get_all_start_methods()
-        self.start_method = start_method or ("fork" if "fork" in methods else methods[0])
-        if self.start_method not in methods:
-            raise ValueError(f"start_method must be one of {', '.join(methods)}, got {start_method!r}")
+        self.start_method = _start_method(start_method)
         self.workers = workers
         self.name = f"process pool ({workers} workers)"
         self._prepare: Callable[[], Any] | None = None
@@ -275,10 +281,7 @@ class Dask:
         self._processes = processes
         self._workers = workers
         if address is None:
-            methods = multiprocessing.get_all_start_methods()
-            self.start_method = start_method or ("fork" if "fork" in methods else "spawn")
-            if self.start_method not in methods:
-                raise ValueError(f"start_method must be one of {', '.join(methods)}, got {start_method!r}")
+            self.start_method = _start_method(start_method)
             self.name = f"dask LocalCluster ({workers} {'processes' if processes else 'threads'})"
         else:
             self.start_method = None
