@@ -45,3 +45,61 @@ def test_compiled_rk4_makes_the_evaluations_it_counts():
     assert r.meta["nfev"] == 4 * steps
     # counts of calls: exact integers
     assert len(times) == 1 + 4 * steps + r.t.size
+
+
+def _paper_model(**kw):
+    from flexmodal.closedloop import ClosedLoop
+    from flexmodal.fast.model import build_model
+    from flexmodal.scenario import paper_scenario
+    from flexmodal.simulate import build_plant
+
+    sc = paper_scenario(**kw)
+    loop = ClosedLoop(build_plant(sc), sc)
+    return loop, build_model(loop)
+
+
+@pytest.mark.parametrize("n_modes", [3, 8, 17])
+def test_compiled_sensors_are_the_plants_readings(n_modes):
+    """The Galerkin plant's field rows run as one shared block (w, w_t = Phi q, Phi q_dot, w_xxxx =
+    Phi (beta^4 q)); the sensor vector is the plant's own readings through its numpy sampler (the
+    reference: another code path, BLAS products of the plant's mode-shape matrices)."""
+    from flexmodal.fast import kernels
+    from flexmodal.fast.model import _measure_row
+
+    loop, M = _paper_model(n_modes=n_modes)
+    assert M.F_s.size == n_modes  # every mode in the block (odd N: the pair loop's tail runs too)
+    sampler = loop.plant.sampler(loop.controller.measures)
+    rng = np.random.default_rng(11)
+    meas = np.empty(6 + 3 * M.nq)
+    run = __import__("numba").njit(lambda iv, fv, y, m: kernels.sensors(iv, fv, y, m))
+    for _ in range(10):
+        y = rng.standard_normal(M.ns) * 1e-3
+        ref = _measure_row(loop.controller.readings(sampler(y)))
+        run(M.iv, M.fv, y, meas)
+        # sums of n_modes products in another order (pairs; beta^4 applied to q, not to Phi):
+        # rounding of O(max|term|) sums; 1e-13 relative is ~500 ulp over at most 17 terms
+        for rows in (slice(1, 1 + M.nq), slice(1 + M.nq, 1 + 2 * M.nq), slice(5 + 2 * M.nq, 5 + 3 * M.nq)):
+            np.testing.assert_allclose(meas[rows], ref[rows], rtol=0, atol=1e-13 * np.abs(ref[rows]).max())
+        np.testing.assert_allclose(meas, ref, rtol=0, atol=1e-13 * np.abs(ref).max())
+
+
+def test_field_block_only_where_the_rows_share_one_matrix():
+    """No block for the FD plant (its w rows are the state itself, w_xxxx a stencil); and a sensor
+    operator whose w_t or w_xxxx rows are not Phi's keeps them in the general operator."""
+    from flexmodal.fast.model import field_block, plant_operators
+
+    loop, M = _paper_model(plant="fd", dx=0.1)
+    assert M.F_s.size == 0
+    loop, M = _paper_model(n_modes=6)
+    C = plant_operators(loop.plant, loop.controller)[2]
+    nq = M.nq
+    assert field_block(C, nq) is not None
+    wt = C.copy()
+    wt[5 + 2 * nq, M.F_rate[2]] *= 1 + 1e-15  # w_t one rounding away from w
+    assert field_block(wt, nq) is None
+    w4 = C.copy()
+    w4[1 + nq + 3, M.F_pos[1]] *= 1 + 1e-13  # w_xxxx not a per-mode multiple of w (beyond FIELD_RTOL)
+    assert field_block(w4, nq) is None
+    extra = C.copy()
+    extra[1 + nq + 3, M.F_rate[0]] = 1.0  # w_xxxx reading a rate
+    assert field_block(extra, nq) is None

@@ -5,8 +5,9 @@ The plant enters as three operators (see :mod:`flexmodal.fast.model`): the dynam
 ``[theta, w(nq), w_xxxx(nq), w(L), w_xx(0), w_xxx(L), theta_dot, w_t(nq), w_t(L)]`` (readings
 of positions first, then of rates, so that each state column touches one contiguous block).  For the
 Galerkin plant ``A`` and ``B`` are the dense modal matrices, for the FD plant the banded
-stencils; one CSR loop serves both.  The laws are the generated kernels of
-``flexmodal.fast._generated_paper``; the closed loop around them mirrors
+stencils; one CSR loop serves both.  The Galerkin plant's field rows of ``C`` (w, w_xxxx, w_t at
+the nodes) are one matrix of mode shapes, read once for the three (:func:`sensors`).  The laws
+are the generated kernels of ``flexmodal.fast._generated_paper``; the closed loop around them mirrors
 :meth:`flexmodal.closedloop.ClosedLoop.evaluate` step for step (exact theta_ddot by the
 affine split, or the causal estimate).
 
@@ -40,10 +41,23 @@ import numpy as np
 
 from . import _cache
 from . import _generated_paper as gen
-from .model import DIST_CONSTANT, DIST_PAPER, IV_DIST, IV_EST, IV_FLOATS, IV_NQ, IV_NS, IV_OPS, IV_THDD, PAR
+from .model import (
+    DIST_CONSTANT,
+    DIST_PAPER,
+    IV_DIST,
+    IV_EST,
+    IV_FIELD,
+    IV_FLOATS,
+    IV_NQ,
+    IV_NS,
+    IV_OPS,
+    IV_THDD,
+    PAR,
+)
 
-__all__ = ["zero", "copy", "runtime_int", "csr_matvec", "row_value", "work_arrays", "work_parts", "evaluate",
-           "closed_loop_rhs", "margins", "all_finite", "sample_signals", "set_callback", "WORK_SIZE_FIXED"]
+__all__ = ["zero", "copy", "runtime_int", "csr_matvec", "sensors", "row_value", "work_arrays", "work_parts",
+           "evaluate", "closed_loop_rhs", "margins", "all_finite", "sample_signals", "set_callback",
+           "WORK_SIZE_FIXED"]
 
 _cache.ensure_fresh()
 _jit = numba.njit(cache=True, error_model="numpy")
@@ -132,6 +146,49 @@ def csr_matvec(iv, fv, op, x, out):
         out[i] += s
 
 
+@_internal
+def sensors(iv, fv, Y, meas):
+    """The sensor vector ``meas = C Y`` (rows of the module docstring): the general operator, then
+    the shared field block if the model has one (:func:`flexmodal.fast.model.field_block`).
+
+    The block reads mode shapes ``F_T`` once for the three fields at the nodes, two modes per pass
+    (``w_i += F[j, i] q_j + F[j+1, i] q_j+1``, the same for ``s * q`` and ``q_dot``): a third of
+    the memory traffic of the whole operator and half the stores (measured at N = 32: the sensors
+    3.4 -> 1.8 us; one loop for the three fields beat one loop each, 1.5 against 1.8 us).
+    Pairing changes the rounding of the sums (not bit-identical to ``C @ Y``, ~1e-16 relative).
+    """
+    nq = iv[IV_NQ]
+    zero(meas, meas.size)
+    csr_matvec(iv, fv, runtime_int(iv, 2), Y, meas)
+    nf = iv[IV_FIELD]
+    if nf == 0:
+        return
+    to, so, po, ro = iv[IV_FIELD + 1], iv[IV_FIELD + 2], iv[IV_FIELD + 3], iv[IV_FIELD + 4]
+    w, w4, wt = meas[1:1 + nq], meas[1 + nq:1 + 2 * nq], meas[5 + 2 * nq:5 + 3 * nq]
+    j = 0
+    while j + 2 <= nf:
+        qa, qb = Y[iv[po + j]], Y[iv[po + j + 1]]
+        sa, sb = fv[so + j] * qa, fv[so + j + 1] * qb
+        va, vb = Y[iv[ro + j]], Y[iv[ro + j + 1]]
+        ra = fv[to + j * nq:to + (j + 1) * nq]
+        rb = fv[to + (j + 1) * nq:to + (j + 2) * nq]
+        for i in range(nq):
+            a, b = ra[i], rb[i]
+            w[i] += a * qa + b * qb
+            w4[i] += a * sa + b * sb
+            wt[i] += a * va + b * vb
+        j += 2
+    if j < nf:
+        qa = Y[iv[po + j]]
+        sa, va = fv[so + j] * qa, Y[iv[ro + j]]
+        ra = fv[to + j * nq:to + (j + 1) * nq]
+        for i in range(nq):
+            a = ra[i]
+            w[i] += a * qa
+            w4[i] += a * sa
+            wt[i] += a * va
+
+
 @_inline
 def row_value(iv, fv, op, i, x, init):
     """Row ``i`` of :func:`csr_matvec` (``out[i]`` equal to ``init`` before the call): the same
@@ -210,8 +267,7 @@ def evaluate(t, Y, iv, fv, w, out, st, fail_y, ff):
     ffs, ff_resp, p = fv[iv[o + 2]:iv[o + 2] + nq], fv[iv[o + 3]:iv[o + 3] + ns], fv[iv[o + 4]:]
     estimate = iv[IV_EST] != 0
     meas, f, uf, dh, dd, sv = _work(w, nq)
-    zero(meas, meas.size)
-    csr_matvec(iv, fv, runtime_int(iv, 2), Y, meas)
+    sensors(iv, fv, Y, meas)
     iw, iw4, iwt = 1, 1 + nq, 5 + 2 * nq
     theta, theta_dot = meas[0], meas[4 + 2 * nq]
     wL, wtL, wxx0, wxxxL = meas[1 + 2 * nq], meas[5 + 3 * nq], meas[2 + 2 * nq], meas[3 + 2 * nq]
@@ -292,8 +348,7 @@ def margins(Y, iv, fv, w, g):
     p = fv[iv[IV_FLOATS + 4]:]
     B3s = fv[iv[IV_FLOATS + 1]:iv[IV_FLOATS + 1] + nq]
     meas = w[:6 + 3 * nq]
-    zero(meas, meas.size)
-    csr_matvec(iv, fv, runtime_int(iv, 2), Y, meas)
+    sensors(iv, fv, Y, meas)
     g[0] = (p[B1] - abs(meas[0] - p[THD])) / p[B1] - p[TOL]
     g[1] = (p[B2] - abs(meas[1 + 2 * nq])) / p[B2] - p[TOL]
     m3 = 1.0

@@ -5,7 +5,8 @@ plants are linear in the state and affine in the forces, so probing ``rhs`` and 
 controller's declared ``measures`` with unit vectors yields their operators exactly (the
 Galerkin plant's dense modal matrices, the FD plant's banded stencils), stored as CSR.
 The probe is verified on a random state; a plant that is not linear is reported as
-unsupported (the caller falls back to numpy).
+unsupported (the caller falls back to numpy).  Where the sensors' field rows are one matrix of
+mode shapes (:func:`field_block`, the Galerkin plant) they are stored once, as that matrix.
 
 The closed loop is read through its public interface: the controller's registry name (only
 ``"paper"`` has generated kernels), its declared states
@@ -27,7 +28,7 @@ from ..disturbances import paper_disturbances
 from . import _generated_paper as gen
 
 __all__ = ["CompiledModel", "Unsupported", "build_model", "pack", "PAR", "DIST_PAPER", "DIST_CONSTANT",
-           "DIST_CALLBACK", "COMPILED_CONTROLLERS"]
+           "DIST_CALLBACK", "COMPILED_CONTROLLERS", "field_block", "FIELD_RTOL"]
 
 #: Registry names of the controllers with generated kernels (:mod:`flexmodal.fast.codegen`).
 COMPILED_CONTROLLERS = ("paper",)
@@ -56,7 +57,9 @@ class CompiledModel(NamedTuple):
     """Closed-loop data: the named parts, and the two arrays the kernels read (:func:`pack`).
 
     ``iv`` (int64) holds the sizes, flags, the offsets of every part and the integer parts (CSR
-    pointers and indices, the dense columns' row ranges); ``fv`` (float) the float parts.  Two
+    pointers and indices, the dense columns' row ranges); ``fv`` (float) the float parts.
+    ``F_T``, ``F_s``, ``F_pos``, ``F_rate`` are the shared field block of the sensors
+    (:func:`field_block`; empty if the plant has none), and ``C_*`` the sensor rows outside it.  Two
     arrays instead of a tuple of twenty keep numba's compile time down (each compiled function
     handles its arguments' members).
     """
@@ -86,6 +89,10 @@ class CompiledModel(NamedTuple):
     ff: np.ndarray
     ff_resp: np.ndarray
     par: np.ndarray
+    F_T: np.ndarray
+    F_s: np.ndarray
+    F_pos: np.ndarray
+    F_rate: np.ndarray
     iv: np.ndarray
     fv: np.ndarray
 
@@ -108,18 +115,73 @@ def _measure_row(meas) -> np.ndarray:
 DENSE_FILL = 0.2
 
 
-def _csr(M: np.ndarray) -> tuple[np.ndarray, ...]:
+def _csr(M: np.ndarray, dense: bool | None = None) -> tuple[np.ndarray, ...]:
     """(indptr, indices, data, dense transpose or an empty (0, 0) array, per-column [first, end) rows
-    of the non-zeros (the dense sweep skips the rest)) of an operator."""
+    of the non-zeros (the dense sweep skips the rest)) of an operator.
+
+    ``dense`` None: dense if at least :data:`DENSE_FILL` of the entries are non-zero."""
     c = sp.csr_array(M)
     c.sort_indices()
-    dense = np.ascontiguousarray(M.T, dtype=float) if c.nnz >= DENSE_FILL * M.size else np.zeros((0, 0))
+    if dense is None:
+        dense = c.nnz >= DENSE_FILL * M.size
+    dense = np.ascontiguousarray(M.T, dtype=float) if dense else np.zeros((0, 0))
     nz = M != 0
     any_nz = nz.any(axis=0)
     rows = np.zeros((M.shape[1], 2), dtype=np.int64)  # all-zero columns keep [0, 0)
     rows[any_nz, 0] = np.argmax(nz, axis=0)[any_nz]
     rows[any_nz, 1] = M.shape[0] - np.argmax(nz[::-1], axis=0)[any_nz]
     return c.indptr.astype(np.int64), c.indices.astype(np.int64), c.data.astype(float), dense, rows
+
+
+#: Relative tolerance (no unit) of :func:`field_block`'s check that the w_xxxx rows are the w rows
+#: scaled per column: both entries are the plant's roundings of the same mode shape (the Galerkin
+#: plant's w_xxxx is beta^4 times its w), so they agree to a few ulp; 8 eps leaves room for that and
+#: nothing else.
+FIELD_RTOL = 8 * float(np.finfo(float).eps)
+
+
+def _sensor_blocks(nq: int) -> tuple[slice, slice, slice]:
+    """Rows of w, w_xxxx and w_t at the nodes in the sensor vector (:func:`_measure_row`)."""
+    return slice(1, 1 + nq), slice(1 + nq, 1 + 2 * nq), slice(5 + 2 * nq, 5 + 3 * nq)
+
+
+def field_block(C: np.ndarray, nq: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+    """The shared field block of a sensor operator, or None.
+
+    A Galerkin plant reads its field at the nodes through one matrix: ``w = Phi q``,
+    ``w_t = Phi q_dot`` and ``w_xxxx = Phi (s * q)`` (``s`` = beta^4 per mode).  Found in ``C``
+    (rows as in :mod:`flexmodal.fast.kernels`) it lets the kernels read ``Phi`` once for the three fields, a third
+    of the sensor operator's memory traffic (:func:`flexmodal.fast.kernels.sensors`).
+
+    Returns
+    -------
+    (F_T, F_s, F_pos, F_rate) or None
+        ``F_T`` (n_f, nq) is ``Phi`` transposed (mode j's values at the nodes in row j), ``F_s`` (n_f,)
+        the w_xxxx scale per mode (1/m^4), ``F_pos``, ``F_rate`` (n_f,) the state columns of q and
+        q_dot.  None unless: the w and w_t rows read disjoint column sets of one size, the w_t block
+        equals the w block exactly, the w_xxxx rows read only the w columns and equal the w block
+        scaled per column to :data:`FIELD_RTOL`, and the block is dense (``DENSE_FILL``; a
+        finite-difference plant's identity-like rows stay in the general operator).
+    """
+    rw, r4, rt = _sensor_blocks(nq)
+    W, W4, WT = C[rw], C[r4], C[rt]
+    pos = np.flatnonzero(np.any(W != 0, axis=0))
+    rate = np.flatnonzero(np.any(WT != 0, axis=0))
+    if pos.size == 0 or pos.size != rate.size or np.intersect1d(pos, rate).size:
+        return None
+    Phi = W[:, pos]
+    if (not np.array_equal(Phi, WT[:, rate]) or np.count_nonzero(Phi) < DENSE_FILL * Phi.size
+            or np.any(np.delete(W4, pos, axis=1) != 0)):
+        return None
+    P4 = W4[:, pos]
+    nz = Phi != 0
+    if np.any(P4[~nz] != 0):
+        return None
+    ratio = np.where(nz, P4 / np.where(nz, Phi, 1.0), np.nan)
+    scale = np.nanmedian(ratio, axis=0)
+    if not np.all(np.isfinite(scale)) or np.any(np.abs(Phi * scale - P4) > FIELD_RTOL * np.abs(P4)):
+        return None
+    return np.ascontiguousarray(Phi.T), scale.astype(float), pos.astype(np.int64), rate.astype(np.int64)
 
 
 def plant_operators(plant, controller) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
@@ -204,6 +266,17 @@ def build_model(loop: ClosedLoop) -> CompiledModel:
         raise Unsupported(f"controller {c.name!r} does not use theta''; the kernels do")
     sc = loop.scenario
     A, B, C, i_thdd = plant_operators(loop.plant, c)
+    field = field_block(C, nq)
+    C_dense = None
+    if field is None:
+        field = (np.zeros((0, nq)), np.zeros(0), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64))
+    else:  # the field rows leave the general operator (the kernels add them from the block)
+        C = C.copy()
+        for rows in _sensor_blocks(nq):
+            C[rows] = 0.0
+        # the six point readings left: each column touches a few adjacent rows, which the dense
+        # column sweep visits alone, where CSR would loop over all 6 + 3 nq rows
+        C_dense = True
     x = np.array(loop.x, dtype=float)  # a writable copy: one numba type for every plant
     kind, (c0, cL, cd) = _disturbance_kind(sc.disturbances, x)
     g, beam = c.gains, c.params
@@ -212,19 +285,22 @@ def build_model(loop: ClosedLoop) -> CompiledModel:
     par = np.array([beam.EI, beam.I_h, beam.m, beam.rho, beam.L, c.theta_d, c.B1, c.B2, g.mu1, g.mu2,
                     g.mu3, g.mu4, g.mu5, g.mu6, g.k1, g.k2, g.k3, float(ffL), float(ff_slope),
                     sc.solver.barrier_tol, c0, cL, cd], dtype=float)
-    parts = (ns, nq, int(i_thdd), mode == "estimate", int(kind), *_csr(A), *_csr(B), *_csr(C), x,
+    parts = (ns, nq, int(i_thdd), mode == "estimate", int(kind), *_csr(A), *_csr(B), *_csr(C, C_dense), x,
              np.array(c.B3_nodes, dtype=float), np.array(np.broadcast_to(ff_u, x.shape), dtype=float),
-             np.array(ff_resp, dtype=float), par)
+             np.array(ff_resp, dtype=float), par, *field)
     return CompiledModel(*parts, *pack(parts))
 
 
 #: Layout of the head of :attr:`CompiledModel.iv`: sizes and flags, then 8 entries per operator
 #: (A, B, C: rows, columns, then the offsets of ptr, ind, R in ``iv`` and of val, dense transpose in
-#: ``fv``, then 1 if dense), then the offsets of x, B3, ff, ff_resp, par in ``fv``.
+#: ``fv``, then 1 if dense), then the offsets of x, B3, ff, ff_resp, par in ``fv``, then the field
+#: block (:func:`field_block`): its number of modes (0: none), the offsets of F_T and F_s in ``fv``
+#: and of F_pos and F_rate in ``iv``.
 IV_NS, IV_NQ, IV_THDD, IV_EST, IV_DIST = range(5)
 IV_OPS = 5
 IV_FLOATS = IV_OPS + 3 * 8
-IV_HEAD = IV_FLOATS + 5
+IV_FIELD = IV_FLOATS + 5
+IV_HEAD = IV_FIELD + 5
 
 
 def pack(parts) -> tuple[np.ndarray, np.ndarray]:
@@ -258,4 +334,10 @@ def pack(parts) -> tuple[np.ndarray, np.ndarray]:
         head[h + 7] = 1 if MT.shape[0] > 0 else 0
     for k, a in enumerate(parts[20:25]):
         head[IV_FLOATS + k] = put_f(a)
+    F_T, F_s, F_pos, F_rate = parts[25:29]
+    head[IV_FIELD] = F_s.size
+    head[IV_FIELD + 1] = put_f(F_T)
+    head[IV_FIELD + 2] = put_f(F_s)
+    head[IV_FIELD + 3] = put_i(F_pos)
+    head[IV_FIELD + 4] = put_i(F_rate)
     return np.concatenate(ints), np.concatenate(floats)
