@@ -108,6 +108,12 @@ def _measure_row(meas) -> np.ndarray:
                            [meas.theta_dot], meas.w_t, [meas.w_t_L]])
 
 
+def _measure_rows(meas) -> np.ndarray:
+    """:func:`_measure_row` of readings of many states (scalars (n, 1), fields (n, nq)): (n, rows)."""
+    return np.hstack([meas.theta, meas.w, meas.w_xxxx, meas.w_L, meas.w_xx_0, meas.w_xxx_L,
+                      meas.theta_dot, meas.w_t, meas.w_t_L])
+
+
 #: Operators with at least this fraction of non-zeros are stored dense (transposed, for a SIMD
 #: column sweep) instead of CSR: the Galerkin dynamics (25 % filled), sensor and input maps; the FD
 #: stencils (at most 13 % filled) stay CSR.  A vectorised dense sweep costs about a sixth of a CSR
@@ -119,18 +125,21 @@ def _csr(M: np.ndarray, dense: bool | None = None) -> tuple[np.ndarray, ...]:
     """(indptr, indices, data, dense transpose or an empty (0, 0) array, per-column [first, end) rows
     of the non-zeros (the dense sweep skips the rest)) of an operator.
 
-    ``dense`` None: dense if at least :data:`DENSE_FILL` of the entries are non-zero."""
-    c = sp.csr_array(M)
-    c.sort_indices()
-    if dense is None:
-        dense = c.nnz >= DENSE_FILL * M.size
-    dense = np.ascontiguousarray(M.T, dtype=float) if dense else np.zeros((0, 0))
+    ``dense`` None: dense if at least :data:`DENSE_FILL` of the entries are non-zero.  A dense
+    operator's CSR parts are empty (``indptr`` all zero): the kernels sweep its transpose only."""
     nz = M != 0
+    if dense is None:
+        dense = np.count_nonzero(nz) >= DENSE_FILL * M.size
     any_nz = nz.any(axis=0)
     rows = np.zeros((M.shape[1], 2), dtype=np.int64)  # all-zero columns keep [0, 0)
     rows[any_nz, 0] = np.argmax(nz, axis=0)[any_nz]
     rows[any_nz, 1] = M.shape[0] - np.argmax(nz[::-1], axis=0)[any_nz]
-    return c.indptr.astype(np.int64), c.indices.astype(np.int64), c.data.astype(float), dense, rows
+    if dense:
+        return (np.zeros(M.shape[0] + 1, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0),
+                np.ascontiguousarray(M.T, dtype=float), rows)
+    c = sp.csr_array(M)
+    c.sort_indices()
+    return c.indptr.astype(np.int64), c.indices.astype(np.int64), c.data.astype(float), np.zeros((0, 0)), rows
 
 
 #: Relative tolerance (no unit) of :func:`field_block`'s check that the w_xxxx rows are the w rows
@@ -150,8 +159,8 @@ def field_block(C: np.ndarray, nq: int) -> tuple[np.ndarray, np.ndarray, np.ndar
 
     A Galerkin plant reads its field at the nodes through one matrix: ``w = Phi q``,
     ``w_t = Phi q_dot`` and ``w_xxxx = Phi (s * q)`` (``s`` = beta^4 per mode).  Found in ``C``
-    (rows as in :mod:`flexmodal.fast.kernels`) it lets the kernels read ``Phi`` once for the three fields, a third
-    of the sensor operator's memory traffic (:func:`flexmodal.fast.kernels.sensors`).
+    (rows as in :mod:`flexmodal.fast.kernels`) it lets the kernels read ``Phi`` once for the three
+    fields, a third of the sensor operator's memory traffic (:func:`flexmodal.fast.kernels.sensors`).
 
     Returns
     -------
@@ -177,8 +186,10 @@ def field_block(C: np.ndarray, nq: int) -> tuple[np.ndarray, np.ndarray, np.ndar
     nz = Phi != 0
     if np.any(P4[~nz] != 0):
         return None
-    ratio = np.where(nz, P4 / np.where(nz, Phi, 1.0), np.nan)
-    scale = np.nanmedian(ratio, axis=0)
+    k = np.argmax(np.abs(Phi), axis=0)  # each mode's largest value: its ratio is the scale (checked below)
+    cols = np.arange(Phi.shape[1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scale = P4[k, cols] / Phi[k, cols]
     if not np.all(np.isfinite(scale)) or np.any(np.abs(Phi * scale - P4) > FIELD_RTOL * np.abs(P4)):
         return None
     return np.ascontiguousarray(Phi.T), scale.astype(float), pos.astype(np.int64), rate.astype(np.int64)
@@ -205,7 +216,8 @@ def plant_operators(plant, controller) -> tuple[np.ndarray, np.ndarray, np.ndarr
     eye_q = np.eye(nq)
     Bcols += [plant.rhs(np.zeros(ns), 0.0, 0.0, eye_q[k]) for k in range(nq)]
     B = np.column_stack(Bcols)
-    C = np.column_stack([_measure_row(measure(eye[j])) for j in range(ns)])
+    # the readings of every unit state in one batch (Sampler.many: products with unit vectors, exact)
+    C = np.ascontiguousarray(_measure_rows(controller.readings(sampler.many(eye))).T)
     probe = [plant.theta_ddot(eye[j]) for j in range(ns)]
     hits = [j for j, v in enumerate(probe) if v == 1.0]
     if len(hits) != 1 or any(v != 0.0 for j, v in enumerate(probe) if j != hits[0]):
@@ -230,9 +242,10 @@ def _disturbance_kind(dist, x: np.ndarray) -> tuple[int, tuple[float, float, flo
     paper = paper_disturbances().sources
     ts = (0.0, 0.37, 1.3, 7.9, 19.1)
     if dict(dist.sources) == paper:
+        xs = x[np.unique(np.linspace(0, x.size - 1, min(x.size, 9)).astype(int))]  # ends and 7 between
         d0 = np.array([gen.paper_d0(t) for t in ts])
-        d = np.array([[gen.paper_d(xi, t) for xi in x] for t in ts])
-        ref = [dist.at(t, x) for t in ts]
+        d = np.array([[gen.paper_d(xi, t) for xi in xs] for t in ts])
+        ref = [dist.at(t, xs) for t in ts]
         # the generated formulas and the numpy ones round differently: 1e-15 of O(0.2) values
         if (np.allclose(d0, [r[0] for r in ref], rtol=0, atol=1e-14)
                 and np.allclose(d, [r[2] for r in ref], rtol=0, atol=1e-14)
