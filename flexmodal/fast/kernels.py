@@ -54,6 +54,7 @@ from .model import (
     IV_THDD,
     PAR,
 )
+from .vmath import vlog, vsin
 
 __all__ = ["zero", "copy", "runtime_int", "csr_matvec", "sensors", "row_value", "work_arrays", "work_parts",
            "evaluate", "closed_loop_rhs", "margins", "all_finite", "sample_signals", "set_callback",
@@ -67,7 +68,6 @@ _inline = numba.njit(cache=True, error_model="numpy", inline="always")
 
 u0_law = _inline(gen.u0)
 uL_law = _inline(gen.uL)
-u_law = _inline(gen.u)
 phi0_dot = _inline(gen.phi0_dot)
 phiL_dot = _inline(gen.phiL_dot)
 phi_dot = _inline(gen.phi_dot)
@@ -77,14 +77,17 @@ d_hat = _inline(gen.d_hat)
 theta_dd_hat = _inline(gen.theta_dd_hat)
 paper_d0 = _inline(gen.paper_d0)
 paper_dL = _inline(gen.paper_dL)
-paper_d = _inline(gen.paper_d)
+u_log_arg = _inline(gen.u_log_arg)
+u_from_log = _inline(gen.u_from_log)
+paper_d_sin_arg = _inline(gen.paper_d_sin_arg)
+paper_d_from_sin = _inline(gen.paper_d_from_sin)
 
 (EI, IH, MASS, RHO, LEN, THD, B1, B2, MU1, MU2, MU3, MU4, MU5, MU6, K1, K2, K3, FFL, FFS, TOL,
  D0, DL, DD) = range(len(PAR))
 
 
 _CALLBACK: list = [None]
-#: Size of the work array beyond 7 nq entries: 6 sensor rows, 2 point forces, 7 scalars.
+#: Size of the work array beyond 9 nq entries: 6 sensor rows, 2 point forces, 7 scalars.
 WORK_SIZE_FIXED = 6 + 2 + 7
 
 
@@ -208,10 +211,14 @@ def row_value(iv, fv, op, i, x, init):
 
 
 @_internal
-def _disturbances(t, k, x, p, d):
-    if k == DIST_PAPER:
+def _disturbances(t, k, x, p, d, arg):
+    """(d0, dL) at ``t``, d(x, t) into ``d``; ``arg`` (as ``d``) is scratch."""
+    if k == DIST_PAPER:  # d(x, t) in stages around one vector sine (flexmodal.fast.vmath)
         for i in range(x.size):
-            d[i] = paper_d(x[i], t)
+            arg[i] = paper_d_sin_arg(x[i], t)
+        vsin(arg, d)  # not in place: LLVM runs a loop over overlapping arrays unvectorised
+        for i in range(x.size):
+            d[i] = paper_d_from_sin(x[i], t, d[i])
         return paper_d0(t), paper_dL(t)
     if k == DIST_CONSTANT:
         for i in range(x.size):
@@ -225,7 +232,7 @@ def _disturbances(t, k, x, p, d):
 @_jit
 def work_arrays(iv):
     """The work array of :func:`evaluate` (one array; :func:`work_parts` names its parts)."""
-    return np.zeros(WORK_SIZE_FIXED + 7 * iv[IV_NQ])
+    return np.zeros(WORK_SIZE_FIXED + 9 * iv[IV_NQ])
 
 
 @_inline
@@ -233,18 +240,28 @@ def _work(w, nq):
     """Views of the work array: (sensors, forces, u, d_hat, d, scalars).
 
     After an evaluation they hold its signals: the sensor rows, the total forces, u(x),
-    d_hat(x), d(x) and the scalars (u0, uL, d0, dL, d0_hat, dL_hat, theta_ddot).
+    d_hat(x), d(x) and the scalars (u0, uL, d0, dL, d0_hat, dL_hat, theta_ddot).  The two scratch
+    fields between d and the scalars are :func:`_scratch`.
     """
     o1 = 6 + 3 * nq
     o2 = o1 + 2 + nq
-    o3, o4, o5 = o2 + nq, o2 + 2 * nq, o2 + 3 * nq
-    return w[:o1], w[o1:o2], w[o2:o3], w[o3:o4], w[o4:o5], w[o5:]
+    o3, o4, o5 = o2 + nq, o2 + 2 * nq, o2 + 5 * nq
+    return w[:o1], w[o1:o2], w[o2:o3], w[o3:o4], w[o4:o4 + nq], w[o5:]
+
+
+@_inline
+def _scratch(w, nq):
+    """The two scratch fields (nq each) of the work array: the barrier logs' arguments and
+    :func:`flexmodal.fast.vmath.vlog`'s reduced arguments."""
+    o = 6 + 3 * nq + 2 + nq + 3 * nq
+    return w[o:o + nq], w[o + nq:o + 2 * nq]
 
 
 def work_parts(w: np.ndarray, nq: int) -> tuple[np.ndarray, ...]:
     """``_work`` in Python: views (sensors, forces, u, d_hat, d, scalars) of a work array."""
     o = np.cumsum([6 + 3 * nq, 2 + nq, nq, nq, nq])
-    return tuple(np.split(w, o))
+    parts = np.split(w, o)
+    return (*parts[:5], parts[5][2 * nq:])
 
 
 @_internal
@@ -277,16 +294,23 @@ def evaluate(t, Y, iv, fv, w, out, st, fail_y, ff):
     eL = dL_hat(Y[ns + 1], theta_dot, wtL, L, m, p[K2])
     for i in range(nq):
         dh[i] = d_hat(Y[ns + 2 + i], xs[i], theta_dot, meas[iwt + i], rho, p[K3])
-    d0, dL = _disturbances(t, iv[IV_DIST], xs, p, dd)
+    la, lscr = _scratch(w, nq)
+    d0, dL = _disturbances(t, iv[IV_DIST], xs, p, dd, la)
     u0 = u0_law(theta, theta_dot, wxx0, e0, p[THD], Ih, EIv, p[MU1], p[MU2], p[B1])
     if estimate:
         a = theta_dd_hat(wxx0, u0, e0, EIv, Ih)
     else:
         a = 0.0
     uL = uL_law(wL, wtL, wxxxL, a, eL, m, L, EIv, p[MU3], p[MU4], p[B2])
+    # u(x) in stages around one vector logarithm (flexmodal.fast.vmath): the barrier terms' arguments,
+    # their logs into uf, then the law from them
     for i in range(nq):
-        uf[i] = u_law(xs[i], meas[iw + i], meas[iwt + i], meas[iw4 + i], a, dh[i], rho, EIv, p[MU5],
-                      p[MU6], B3s[i])
+        la[i] = u_log_arg(xs[i], meas[iw + i], meas[iwt + i], meas[iw4 + i], a, dh[i], rho, EIv, p[MU5],
+                          p[MU6], B3s[i])
+    vlog(la, uf, lscr)
+    for i in range(nq):
+        uf[i] = u_from_log(xs[i], meas[iw + i], meas[iwt + i], meas[iw4 + i], a, dh[i], rho, EIv, p[MU5],
+                           p[MU6], B3s[i], uf[i])
     f[0] = u0 + d0
     f[1] = uL + dL
     for i in range(nq):
