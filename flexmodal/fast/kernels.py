@@ -50,6 +50,7 @@ from .model import (
     IV_FLOATS,
     IV_NQ,
     IV_NS,
+    IV_OP,
     IV_OPS,
     IV_THDD,
     PAR,
@@ -126,18 +127,21 @@ def runtime_int(iv, k):
 @_internal
 def csr_matvec(iv, fv, op, x, out):
     """``out[:rows] += M x[:cols]`` for operator ``op`` (0 A, 1 B, 2 C) of the packed model: CSR rows,
-    or a column sweep over the dense transpose (column j non-zero in rows ``R[j, 0] <= i < R[j, 1]``);
+    or a column sweep over the dense band's transpose (column j non-zero in rows
+    ``R[j, 0] <= i < R[j, 1]``, stored from the band's first row ``r0``, ``nb`` values a column);
     both sum each row in column order (after :func:`zero`, ``0.0 + sum``: the product itself).
     ``x`` and ``out`` may be longer than the operator."""
-    h = IV_OPS + 8 * op
+    h = IV_OPS + IV_OP * op
     n, nc, po, io, ro, vo, to = iv[h], iv[h + 1], iv[h + 2], iv[h + 3], iv[h + 4], iv[h + 5], iv[h + 6]
     if iv[h + 7] == 1:
+        r0, nb = iv[h + 8], iv[h + 9]
         for j in range(nc):
             xj = x[j]
             a, b = iv[ro + 2 * j], iv[ro + 2 * j + 1]
             # views from 0 with a branch-free body: the loop LLVM vectorises (3x faster than indexing
             # from R[j, 0] directly, measured at N = 8)
-            row = fv[to + j * n + a:to + j * n + b]
+            c = to + j * nb - r0
+            row = fv[c + a:c + b]
             o = out[a:b]
             for i in range(b - a):
                 o[i] += row[i] * xj
@@ -196,13 +200,14 @@ def sensors(iv, fv, Y, meas):
 def row_value(iv, fv, op, i, x, init):
     """Row ``i`` of :func:`csr_matvec` (``out[i]`` equal to ``init`` before the call): the same
     products summed in the same order, so the value is bit-identical to the full product's."""
-    h = IV_OPS + 8 * op
-    n, nc, po, io, ro, vo, to = iv[h], iv[h + 1], iv[h + 2], iv[h + 3], iv[h + 4], iv[h + 5], iv[h + 6]
+    h = IV_OPS + IV_OP * op
+    nc, po, io, ro, vo, to = iv[h + 1], iv[h + 2], iv[h + 3], iv[h + 4], iv[h + 5], iv[h + 6]
     if iv[h + 7] == 1:
+        r0, nb = iv[h + 8], iv[h + 9]
         acc = init
         for j in range(nc):
             if iv[ro + 2 * j] <= i < iv[ro + 2 * j + 1]:
-                acc += fv[to + j * n + i] * x[j]
+                acc += fv[to + j * nb + i - r0] * x[j]
         return acc
     s = 0.0
     for k in range(iv[po + i], iv[po + i + 1]):

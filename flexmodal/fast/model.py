@@ -28,7 +28,7 @@ from ..disturbances import paper_disturbances
 from . import _generated_paper as gen
 
 __all__ = ["CompiledModel", "Unsupported", "build_model", "pack", "PAR", "DIST_PAPER", "DIST_CONSTANT",
-           "DIST_CALLBACK", "COMPILED_CONTROLLERS", "field_block", "FIELD_RTOL"]
+           "DIST_CALLBACK", "COMPILED_CONTROLLERS", "field_block", "FIELD_RTOL", "IV_OP"]
 
 #: Registry names of the controllers with generated kernels (:mod:`flexmodal.fast.codegen`).
 COMPILED_CONTROLLERS = ("paper",)
@@ -304,14 +304,16 @@ def build_model(loop: ClosedLoop) -> CompiledModel:
     return CompiledModel(*parts, *pack(parts))
 
 
-#: Layout of the head of :attr:`CompiledModel.iv`: sizes and flags, then 8 entries per operator
-#: (A, B, C: rows, columns, then the offsets of ptr, ind, R in ``iv`` and of val, dense transpose in
-#: ``fv``, then 1 if dense), then the offsets of x, B3, ff, ff_resp, par in ``fv``, then the field
-#: block (:func:`field_block`): its number of modes (0: none), the offsets of F_T and F_s in ``fv``
-#: and of F_pos and F_rate in ``iv``.
+#: Layout of the head of :attr:`CompiledModel.iv`: sizes and flags, then :data:`IV_OP` entries per
+#: operator (A, B, C: rows, columns, then the offsets of ptr, ind, R in ``iv`` and of val, dense band
+#: in ``fv``, then 1 if dense, the band's first row and its width), then the offsets of x, B3, ff,
+#: ff_resp, par in ``fv``, then the field block (:func:`field_block`): its number of modes (0: none),
+#: the offsets of F_T and F_s in ``fv`` and of F_pos and F_rate in ``iv``.
 IV_NS, IV_NQ, IV_THDD, IV_EST, IV_DIST = range(5)
 IV_OPS = 5
-IV_FLOATS = IV_OPS + 3 * 8
+#: Entries of :attr:`CompiledModel.iv`'s head per operator.
+IV_OP = 10
+IV_FLOATS = IV_OPS + 3 * IV_OP
 IV_FIELD = IV_FLOATS + 5
 IV_HEAD = IV_FIELD + 5
 
@@ -337,14 +339,19 @@ def pack(parts) -> tuple[np.ndarray, np.ndarray]:
 
     for k in range(3):
         ptr, ind, val, MT, R = parts[5 + 5 * k:10 + 5 * k]
-        h = IV_OPS + 8 * k
+        h = IV_OPS + IV_OP * k
         head[h:h + 2] = ptr.size - 1, R.shape[0]
         head[h + 2] = put_i(ptr)
         head[h + 3] = put_i(ind)
         head[h + 4] = put_i(R)
         head[h + 5] = put_f(val)
-        head[h + 6] = put_f(MT)
+        # a dense operator as the band of rows its columns reach (B: the 33 acceleration rows of 66),
+        # transposed: each column's values contiguous, and half the memory of the full transpose
+        used = R[:, 1] > R[:, 0]
+        r0, r1 = (int(R[used, 0].min()), int(R[used, 1].max())) if MT.shape[0] > 0 and used.any() else (0, 0)
+        head[h + 6] = put_f(MT[:, r0:r1])
         head[h + 7] = 1 if MT.shape[0] > 0 else 0
+        head[h + 8], head[h + 9] = r0, r1 - r0
     for k, a in enumerate(parts[20:25]):
         head[IV_FLOATS + k] = put_f(a)
     F_T, F_s, F_pos, F_rate = parts[25:29]
