@@ -128,7 +128,26 @@ class GalerkinPlant(SamplerMixin):
         return StateLayout(0, n, slice(1, n), slice(n + 1, None))
 
     def signal_rows(self, derivative: int, location) -> np.ndarray:
-        """Rows (n_points, N) mapping q (or q_dot) to ``d^k w/dx^k`` at ``location``: the mode shapes."""
+        """Rows (n_points, N) mapping q (or q_dot) to ``d^k w/dx^k`` at ``location``: the mode shapes.
+
+        The rows of a named location (``"nodes"``, ``"root"``, ``"tip"``) are computed once per
+        plant and returned read-only (the samplers of one run ask for the same ones ~17 times).
+        """
+        if isinstance(location, str):
+            key = (int(derivative), location)
+            rows = self._named_rows.get(key)
+            if rows is None:
+                rows = self._rows_at(derivative, location)
+                rows.setflags(write=False)
+                self._named_rows[key] = rows
+            return rows
+        return self._rows_at(derivative, location)
+
+    @cached_property
+    def _named_rows(self) -> dict:
+        return {}
+
+    def _rows_at(self, derivative: int, location) -> np.ndarray:
         if location == "nodes":
             x = self.rule.x
         elif location == "root":
