@@ -57,3 +57,31 @@ def test_the_wheel_has_one_top_level_package(tmp_path):
     assert {t for t in tops if not t.endswith(".dist-info")} == {"flexmodal"}
     names = zipfile.ZipFile(wheel).namelist()
     assert "flexmodal/derivation/checks.py" in names and "flexmodal/verification/convergence.py" in names
+
+
+_IMPORT_EACH = """
+import importlib, pkgutil, sys
+import flexmodal
+names = sorted(m.name for m in pkgutil.walk_packages(flexmodal.__path__, "flexmodal.")
+               if not m.name.endswith("__main__"))
+bad = []
+for name in names:
+    for k in [k for k in sys.modules if k == "flexmodal" or k.startswith("flexmodal.")]:
+        del sys.modules[k]  # each module imported first, as a user's script would
+    try:
+        importlib.import_module(name)
+    except Exception as exc:
+        bad.append(f"{name}: {exc!r}")
+print(len(names))
+print("\\n".join(bad))
+"""
+
+
+def test_every_module_imports_on_its_own():
+    """Each module of the installed package imports as the first flexmodal import of a process (an
+    import cycle only shows in one order: ``import flexmodal.lyapunov`` alone once failed)."""
+    out = subprocess.run([sys.executable, "-c", _IMPORT_EACH], capture_output=True, text=True, timeout=300,
+                         cwd=ROOT)
+    assert out.returncode == 0, out.stderr
+    count, *bad = out.stdout.strip().split("\n")
+    assert int(count) > 90 and not [b for b in bad if b], bad

@@ -11,9 +11,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .. import lyapunov  # the module (flexmodal.lyapunov imports the laws from this package)
 from ..backends import NUMPY
 from ..gains import Gains
-from ..lyapunov import lyapunov_parts
 from ..measurements import PAPER_SIGNALS, Measurements
 from ..sampling import Constant
 from ..signals import signals
@@ -167,7 +167,7 @@ class PaperController(Controller):
         out["d0_tilde"] = sig["d0"] - out["d0_hat"]
         out["dL_tilde"] = sig["dL"] - out["dL_hat"]
         out["d_tilde"] = sig["d"] - out["d_hat"]
-        out.update(lyapunov_parts(
+        out.update(lyapunov.lyapunov_parts(
             e1=sig["theta"] - sc.theta_d, e1_dot=sig["theta_dot"], e2=sig["w_tip"], e2_dot=sig["w_t_tip"],
             e3=s.w, e3_dot=s.w_t, weights=self.weights, I_h=sc.beam.I_h, m=sc.beam.m, rho=sc.beam.rho,
             B1=sc.bounds.B1, B2=sc.bounds.B2, B3=self.B3_nodes, d0_tilde=out["d0_tilde"],
