@@ -79,7 +79,9 @@ def disturbance_expressions() -> dict[str, tuple[tuple[sp.Symbol, ...], sp.Expr]
 #: The per-node functions the kernels evaluate in stages, and the function taken out of each:
 #: ``<name>_<f>_arg`` gives the argument of its one call of ``f``, ``<name>_from_<f>`` the value given
 #: ``f`` of it, so that the kernels apply ``f`` to all nodes at once (:mod:`flexmodal.fast.vmath`).
-STAGED = (("u", "log"), ("paper_d", "sin"))
+#: (u's barrier log in stages too was 0.3 us faster an evaluation at N = 32 but cost ~0.5 s of the
+#: first process's compile time, which has a 10 s budget: left as one loop.)
+STAGED = (("paper_d", "sin"),)
 
 
 def staged_expressions(exprs: dict[str, tuple[tuple[sp.Symbol, ...], sp.Expr]]
@@ -144,7 +146,7 @@ _HEADER = '''# ruff: noqa: E501
 
 Plain float arithmetic (``math`` only) for numba's nopython mode; one function per law of the
 paper's observer and controller (eqs. 14, 24-26) and per paper disturbance (section 5), then the
-per-node ones in two stages around their one ``log``/``sin`` (``STAGED`` in the generator).
+per-node ones in two stages around their one transcendental call (``STAGED`` in the generator).
 The laws are the paper plug-in's, called with the SymPy backend; ``tests/test_fast_path.py`` checks
 that this file equals a fresh generation.
 """

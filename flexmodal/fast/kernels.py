@@ -55,7 +55,7 @@ from .model import (
     IV_THDD,
     PAR,
 )
-from .vmath import vlog, vsin
+from .vmath import vsin
 
 __all__ = ["zero", "copy", "runtime_int", "csr_matvec", "sensors", "row_value", "work_arrays", "work_parts",
            "evaluate", "closed_loop_rhs", "margins", "all_finite", "sample_signals", "set_callback",
@@ -78,8 +78,7 @@ d_hat = _inline(gen.d_hat)
 theta_dd_hat = _inline(gen.theta_dd_hat)
 paper_d0 = _inline(gen.paper_d0)
 paper_dL = _inline(gen.paper_dL)
-u_log_arg = _inline(gen.u_log_arg)
-u_from_log = _inline(gen.u_from_log)
+u_law = _inline(gen.u)
 paper_d_sin_arg = _inline(gen.paper_d_sin_arg)
 paper_d_from_sin = _inline(gen.paper_d_from_sin)
 
@@ -88,7 +87,7 @@ paper_d_from_sin = _inline(gen.paper_d_from_sin)
 
 
 _CALLBACK: list = [None]
-#: Size of the work array beyond 9 nq entries: 6 sensor rows, 2 point forces, 7 scalars.
+#: Size of the work array beyond 8 nq entries: 6 sensor rows, 2 point forces, 7 scalars.
 WORK_SIZE_FIXED = 6 + 2 + 7
 
 
@@ -173,7 +172,7 @@ def sensors(iv, fv, Y, meas):
     to, so, po, ro = iv[IV_FIELD + 1], iv[IV_FIELD + 2], iv[IV_FIELD + 3], iv[IV_FIELD + 4]
     w, w4, wt = meas[1:1 + nq], meas[1 + nq:1 + 2 * nq], meas[5 + 2 * nq:5 + 3 * nq]
     j = 0
-    while j + 2 <= nf:
+    while j + 2 <= nf:  # nf is even (flexmodal.fast.model.pack): no tail loop to compile
         qa, qb = Y[iv[po + j]], Y[iv[po + j + 1]]
         sa, sb = fv[so + j] * qa, fv[so + j + 1] * qb
         va, vb = Y[iv[ro + j]], Y[iv[ro + j + 1]]
@@ -185,15 +184,6 @@ def sensors(iv, fv, Y, meas):
             w4[i] += a * sa + b * sb
             wt[i] += a * va + b * vb
         j += 2
-    if j < nf:
-        qa = Y[iv[po + j]]
-        sa, va = fv[so + j] * qa, Y[iv[ro + j]]
-        ra = fv[to + j * nq:to + (j + 1) * nq]
-        for i in range(nq):
-            a = ra[i]
-            w[i] += a * qa
-            w4[i] += a * sa
-            wt[i] += a * va
 
 
 @_inline
@@ -237,7 +227,7 @@ def _disturbances(t, k, x, p, d, arg):
 @_jit
 def work_arrays(iv):
     """The work array of :func:`evaluate` (one array; :func:`work_parts` names its parts)."""
-    return np.zeros(WORK_SIZE_FIXED + 9 * iv[IV_NQ])
+    return np.zeros(WORK_SIZE_FIXED + 8 * iv[IV_NQ])
 
 
 @_inline
@@ -245,28 +235,27 @@ def _work(w, nq):
     """Views of the work array: (sensors, forces, u, d_hat, d, scalars).
 
     After an evaluation they hold its signals: the sensor rows, the total forces, u(x),
-    d_hat(x), d(x) and the scalars (u0, uL, d0, dL, d0_hat, dL_hat, theta_ddot).  The two scratch
-    fields between d and the scalars are :func:`_scratch`.
+    d_hat(x), d(x) and the scalars (u0, uL, d0, dL, d0_hat, dL_hat, theta_ddot).  The scratch
+    field between d and the scalars is :func:`_scratch`.
     """
     o1 = 6 + 3 * nq
     o2 = o1 + 2 + nq
-    o3, o4, o5 = o2 + nq, o2 + 2 * nq, o2 + 5 * nq
+    o3, o4, o5 = o2 + nq, o2 + 2 * nq, o2 + 4 * nq
     return w[:o1], w[o1:o2], w[o2:o3], w[o3:o4], w[o4:o4 + nq], w[o5:]
 
 
 @_inline
 def _scratch(w, nq):
-    """The two scratch fields (nq each) of the work array: the barrier logs' arguments and
-    :func:`flexmodal.fast.vmath.vlog`'s reduced arguments."""
+    """The scratch field (nq) of the work array: the sines' arguments of the paper's d(x, t)."""
     o = 6 + 3 * nq + 2 + nq + 3 * nq
-    return w[o:o + nq], w[o + nq:o + 2 * nq]
+    return w[o:o + nq]
 
 
 def work_parts(w: np.ndarray, nq: int) -> tuple[np.ndarray, ...]:
     """``_work`` in Python: views (sensors, forces, u, d_hat, d, scalars) of a work array."""
     o = np.cumsum([6 + 3 * nq, 2 + nq, nq, nq, nq])
     parts = np.split(w, o)
-    return (*parts[:5], parts[5][2 * nq:])
+    return (*parts[:5], parts[5][nq:])
 
 
 @_internal
@@ -299,27 +288,20 @@ def evaluate(t, Y, iv, fv, w, out, st, fail_y, ff):
     eL = dL_hat(Y[ns + 1], theta_dot, wtL, L, m, p[K2])
     for i in range(nq):
         dh[i] = d_hat(Y[ns + 2 + i], xs[i], theta_dot, meas[iwt + i], rho, p[K3])
-    la, lscr = _scratch(w, nq)
-    d0, dL = _disturbances(t, iv[IV_DIST], xs, p, dd, la)
+    d0, dL = _disturbances(t, iv[IV_DIST], xs, p, dd, _scratch(w, nq))
     u0 = u0_law(theta, theta_dot, wxx0, e0, p[THD], Ih, EIv, p[MU1], p[MU2], p[B1])
     if estimate:
         a = theta_dd_hat(wxx0, u0, e0, EIv, Ih)
     else:
         a = 0.0
     uL = uL_law(wL, wtL, wxxxL, a, eL, m, L, EIv, p[MU3], p[MU4], p[B2])
-    # u(x) in stages around one vector logarithm (flexmodal.fast.vmath): the barrier terms' arguments,
-    # their logs into uf, then the law from them
-    for i in range(nq):
-        la[i] = u_log_arg(xs[i], meas[iw + i], meas[iwt + i], meas[iw4 + i], a, dh[i], rho, EIv, p[MU5],
-                          p[MU6], B3s[i])
-    vlog(la, uf, lscr)
-    for i in range(nq):
-        uf[i] = u_from_log(xs[i], meas[iw + i], meas[iwt + i], meas[iw4 + i], a, dh[i], rho, EIv, p[MU5],
-                           p[MU6], B3s[i], uf[i])
     f[0] = u0 + d0
     f[1] = uL + dL
-    for i in range(nq):
-        f[2 + i] = uf[i] + dd[i]
+    for i in range(nq):  # one loop for the law and the total force (a loop less to compile)
+        ui = u_law(xs[i], meas[iw + i], meas[iwt + i], meas[iw4 + i], a, dh[i], rho, EIv, p[MU5], p[MU6],
+                   B3s[i])
+        uf[i] = ui
+        f[2 + i] = ui + dd[i]
     if full:
         zero(out, ns)
         csr_matvec(iv, fv, runtime_int(iv, 0), Y, out)

@@ -307,8 +307,9 @@ def build_model(loop: ClosedLoop) -> CompiledModel:
 #: Layout of the head of :attr:`CompiledModel.iv`: sizes and flags, then :data:`IV_OP` entries per
 #: operator (A, B, C: rows, columns, then the offsets of ptr, ind, R in ``iv`` and of val, dense band
 #: in ``fv``, then 1 if dense, the band's first row and its width), then the offsets of x, B3, ff,
-#: ff_resp, par in ``fv``, then the field block (:func:`field_block`): its number of modes (0: none),
-#: the offsets of F_T and F_s in ``fv`` and of F_pos and F_rate in ``iv``.
+#: ff_resp, par in ``fv``, then the field block (:func:`field_block`): its number of modes (0: none;
+#: even, a zero mode appended to an odd count), the offsets of F_T and F_s in ``fv`` and of F_pos and
+#: F_rate in ``iv``.
 IV_NS, IV_NQ, IV_THDD, IV_EST, IV_DIST = range(5)
 IV_OPS = 5
 #: Entries of :attr:`CompiledModel.iv`'s head per operator.
@@ -355,6 +356,9 @@ def pack(parts) -> tuple[np.ndarray, np.ndarray]:
     for k, a in enumerate(parts[20:25]):
         head[IV_FLOATS + k] = put_f(a)
     F_T, F_s, F_pos, F_rate = parts[25:29]
+    if F_s.size % 2:  # an even count for the kernels' two-mode passes: a zero mode (adds 0 q exactly)
+        F_T = np.vstack([F_T, np.zeros((1, F_T.shape[1]))])
+        F_s, F_pos, F_rate = np.append(F_s, 0.0), np.append(F_pos, F_pos[-1]), np.append(F_rate, F_rate[-1])
     head[IV_FIELD] = F_s.size
     head[IV_FIELD + 1] = put_f(F_T)
     head[IV_FIELD + 2] = put_f(F_s)
