@@ -224,10 +224,12 @@ def _disturbances(t, k, x, p, d, arg):
     return d0, dL
 
 
-@_jit
-def work_arrays(iv):
-    """The work array of :func:`evaluate` (one array; :func:`work_parts` names its parts)."""
-    return np.zeros(WORK_SIZE_FIXED + 8 * iv[IV_NQ])
+def work_arrays(iv: np.ndarray) -> np.ndarray:
+    """The work array of :func:`evaluate` (one array; :func:`work_parts` names its parts).
+
+    Allocated in numpy and passed to the compiled steppers: compiled, the allocation was a function
+    of its own (~600 lines of machine code) generated again in each stepper that called it."""
+    return np.zeros(WORK_SIZE_FIXED + 8 * int(iv[IV_NQ]))
 
 
 @_inline

@@ -225,7 +225,8 @@ def dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, 
     body into an entry point cost ~1.5 s of compile time, and the sampler compiled once serves both
     methods (inlined into each stepper instead, the first process compiled ~0.5-1 s longer).
     """
-    _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff, fail_y)
+    _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff, fail_y,
+            work_arrays(iv))
     _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d)
 
 
@@ -237,16 +238,16 @@ def _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d) -> None:
 
 @_jit
 def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff,
-            fail_y):
+            fail_y, w):
     """Integrate the closed loop of the packed model (``iv``, ``fv``: :func:`flexmodal.fast.model.pack`)
     with DOP853 from 0 to ``t_final``, sampling at ``t_eval``.
 
     ``out_t``/``out_Y`` receive the samples (the first is t = 0); ``st`` (int64, 4) returns
     [samples, status, barrier index, nfev]; ``ff`` (float, 2) [barrier time, failure time];
-    ``fail_y`` the state of a non-finite evaluation.
+    ``fail_y`` the state of a non-finite evaluation; ``w`` the work array
+    (:func:`flexmodal.fast.kernels.work_arrays`).
     """
     n = y0.size
-    w = work_arrays(iv)
     g = np.empty(3)
     tmp = np.empty(n)
     ns_ = A.shape[0]
@@ -381,7 +382,7 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
             F[1, j] = h * K[0, j] - dy
             F[2, j] = 2 * dy - h * (f[j] + K[0, j])
         for q in range(D.shape[0]):
-            _combine(K, D[q], 16, acc)
+            _combine(K, D[q], K.shape[0], acc)  # (a literal 16 compiled _combine once more)
             for j in range(n):
                 F[3 + q, j] = h * acc[j]
         kind = runtime_int(iv, 0)  # DOP853's dense output (one compiled monitor chain for both methods)
@@ -392,19 +393,18 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
 
 def rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y, s_meas, s_sv, s_u, s_dh, s_d) -> None:
     """``_rk4`` (the integration), then the laws' signals at its samples (as :func:`dop853`)."""
-    _rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y)
+    _rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y, work_arrays(iv))
     _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d)
 
 
 @_jit
-def _rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y):
+def _rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y, w):
     """Classical RK4 with fixed step ``dt`` (last step shortened), as :class:`flexmodal.integrate.RK4`.
 
     Arguments as :func:`dop853`; nfev counts 4 per step (the first evaluation is not counted).
     One evaluation site (rows of ``R``: k1, k2, k3, k4, f(t + h, y1)) keeps the compiled code small.
     """
     n = y0.size
-    w = work_arrays(iv)
     g = np.empty(3)
     tmp = np.empty(n)
     y = np.empty(n)
