@@ -1,7 +1,7 @@
 """Property tests (hypothesis) of the modal model over random parameters."""
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
@@ -47,6 +47,7 @@ def test_mass_spd_stiffness_psd_one_rigid_mode(ratio, rho, L, EI, I_h, n):
 @settings(max_examples=10, deadline=None)
 @given(ratio=st.floats(min_value=0.0, max_value=10.0), I_h=st.floats(0.05, 5.0),
        theta_dot=st.floats(-2.0, 2.0), q0=st.floats(-0.01, 0.01))
+@example(ratio=0.0, I_h=1.0, theta_dot=0.0, q0=5.960464477539063e-08)  # tiny state: atol must scale with it
 def test_open_loop_energy_conserved(ratio, I_h, theta_dot, q0):
     p = BeamParams(I_h=I_h, m=ratio * 0.2)
     pl = galerkin_plant(p, 4)
@@ -57,8 +58,10 @@ def test_open_loop_energy_conserved(ratio, I_h, theta_dot, q0):
     if E0 < 1e-12:
         return
     f = np.zeros(pl.rule.n)
+    # atol 1e-12 of the state's own size: an absolute 1e-12 let a 6e-8 state (E0 2.4e-12 J) drift 3e-6
     sol = solve_ivp(lambda t, y: pl.rhs(y, 0.0, 0.0, f), (0.0, 1.0), y0, method="DOP853", rtol=1e-10,
-                    atol=1e-12 * max(1.0, np.abs(y0).max()))
+                    atol=1e-12 * np.abs(y0).max())
     E = np.array([pl.energy(y) for y in sol.y.T])
-    # DOP853 at rtol 1e-10: local errors ~1e-10 accumulated over <= ~1e3 steps
+    # DOP853 at rtol 1e-10 (atol below it relative to the state): local errors ~1e-10 accumulated
+    # over <= ~1e3 steps
     assert np.abs(E / E0 - 1).max() < 1e-7
