@@ -163,13 +163,13 @@ class GalerkinPlant(SamplerMixin):
     # ---- shape samples ------------------------------------------------------------------
     @cached_property
     def _phi_nodes(self) -> np.ndarray:
-        """phi_i(x_nodes), shape (N, n_nodes)."""
-        return self.modes.shapes(self.rule.x)
+        """phi_i(x_nodes), shape (N, n_nodes) (the cached rows of :meth:`signal_rows`, read-only)."""
+        return self.signal_rows(0, "nodes").T
 
     @cached_property
     def _phi_tip(self) -> np.ndarray:
-        """phi_i(L), shape (N,)."""
-        return self.modes.shapes(self.params.L)[:, 0]
+        """phi_i(L), shape (N,) (read-only, as :attr:`_phi_nodes`)."""
+        return self.signal_rows(0, "tip")[0]
 
     # ---- matrices -----------------------------------------------------------------------
     @cached_property

@@ -247,12 +247,12 @@ def test_ctrl_c_caught_by_the_integrator_stops_an_in_process_sweep(tmp_path, mon
     from flexmodal.closedloop import ClosedLoop
 
     spec = parse_spec(SHORT_SPEC)
-    loops: list[int] = []
+    loops: list[ClosedLoop] = []  # the loops themselves: a freed loop's id() can come back for the next
     evaluate = ClosedLoop.evaluate
 
     def ctrl_c_in_the_second_run(self, t, Y):
-        if id(self) not in loops:
-            loops.append(id(self))
+        if not any(loop is self for loop in loops):
+            loops.append(self)
         if len(loops) == 2 and t > 0.1:
             raise KeyboardInterrupt
         return evaluate(self, t, Y)

@@ -100,10 +100,10 @@ def paper_d(x, t):
 
 
 def paper_d_sin_arg(x, t):
-    """The argument of the one transcendental call in ``paper_d`` (SI units)."""
+    """The argument of the one ``sin`` in ``paper_d`` (SI units)."""
     return (0.5)*math.pi*t*x
 
 
 def paper_d_from_sin(x, t, sin_value):
-    """``paper_d`` given ``sin`` of its argument (SI units; see ``STAGED`` in codegen)."""
+    """``paper_d`` given ``sin`` of that argument (SI units)."""
     return 0.02*sin_value

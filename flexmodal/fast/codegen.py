@@ -166,12 +166,12 @@ def generate() -> str:
         for name, (args, expr) in group.items():
             names.append(name)
             parts.append(_function_source(name, args, expr, f"The {label} ``{name}`` (SI units)."))
-    for name, (args, expr) in staged_expressions({**laws, **dists}).items():
-        base, _, f = name.partition("_from_") if "_from_" in name else (name.rsplit("_", 2)[0], "", "")
-        doc = (f"``{base}`` given ``{f}`` of its argument (SI units; see ``STAGED`` in codegen)." if f else
-               f"The argument of the one transcendental call in ``{base}`` (SI units).")
-        names.append(name)
-        parts.append(_function_source(name, args, expr, doc))
+    staged = staged_expressions({**laws, **dists})
+    for base, f in STAGED:
+        for name, doc in ((f"{base}_{f}_arg", f"The argument of the one ``{f}`` in ``{base}`` (SI units)."),
+                          (f"{base}_from_{f}", f"``{base}`` given ``{f}`` of that argument (SI units).")):
+            names.append(name)
+            parts.append(_function_source(name, *staged[name], doc))
     return _HEADER.format(names=tuple(names)) + "\n\n" + "\n\n\n".join(parts) + "\n"
 
 

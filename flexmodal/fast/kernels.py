@@ -234,30 +234,23 @@ def work_arrays(iv: np.ndarray) -> np.ndarray:
 
 @_inline
 def _work(w, nq):
-    """Views of the work array: (sensors, forces, u, d_hat, d, scalars).
+    """Views of the work array: (sensors, forces, u, d_hat, d, scalars, scratch).
 
     After an evaluation they hold its signals: the sensor rows, the total forces, u(x),
-    d_hat(x), d(x) and the scalars (u0, uL, d0, dL, d0_hat, dL_hat, theta_ddot).  The scratch
-    field between d and the scalars is :func:`_scratch`.
+    d_hat(x), d(x) and the scalars (u0, uL, d0, dL, d0_hat, dL_hat, theta_ddot; the last entry of the
+    array); the scratch field (nq, between d and the scalars) holds the sines' arguments of the paper's
+    d(x, t).
     """
     o1 = 6 + 3 * nq
     o2 = o1 + 2 + nq
-    o3, o4, o5 = o2 + nq, o2 + 2 * nq, o2 + 4 * nq
-    return w[:o1], w[o1:o2], w[o2:o3], w[o3:o4], w[o4:o4 + nq], w[o5:]
-
-
-@_inline
-def _scratch(w, nq):
-    """The scratch field (nq) of the work array: the sines' arguments of the paper's d(x, t)."""
-    o = 6 + 3 * nq + 2 + nq + 3 * nq
-    return w[o:o + nq]
+    o3, o4, o5, o6 = o2 + nq, o2 + 2 * nq, o2 + 3 * nq, o2 + 4 * nq
+    return w[:o1], w[o1:o2], w[o2:o3], w[o3:o4], w[o4:o5], w[o6:], w[o5:o6]
 
 
 def work_parts(w: np.ndarray, nq: int) -> tuple[np.ndarray, ...]:
     """``_work`` in Python: views (sensors, forces, u, d_hat, d, scalars) of a work array."""
-    o = np.cumsum([6 + 3 * nq, 2 + nq, nq, nq, nq])
-    parts = np.split(w, o)
-    return (*parts[:5], parts[5][nq:])
+    parts = np.split(w, np.cumsum([6 + 3 * nq, 2 + nq, nq, nq, nq, nq]))
+    return (*parts[:5], parts[6])
 
 
 @_internal
@@ -279,7 +272,7 @@ def evaluate(t, Y, iv, fv, w, out, st, fail_y, ff):
     xs, B3s = fv[iv[o]:iv[o] + nq], fv[iv[o + 1]:iv[o + 1] + nq]
     ffs, ff_resp, p = fv[iv[o + 2]:iv[o + 2] + nq], fv[iv[o + 3]:iv[o + 3] + ns], fv[iv[o + 4]:]
     estimate = iv[IV_EST] != 0
-    meas, f, uf, dh, dd, sv = _work(w, nq)
+    meas, f, uf, dh, dd, sv, scratch = _work(w, nq)
     sensors(iv, fv, Y, meas)
     iw, iw4, iwt = 1, 1 + nq, 5 + 2 * nq
     theta, theta_dot = meas[0], meas[4 + 2 * nq]
@@ -290,7 +283,7 @@ def evaluate(t, Y, iv, fv, w, out, st, fail_y, ff):
     eL = dL_hat(Y[ns + 1], theta_dot, wtL, L, m, p[K2])
     for i in range(nq):
         dh[i] = d_hat(Y[ns + 2 + i], xs[i], theta_dot, meas[iwt + i], rho, p[K3])
-    d0, dL = _disturbances(t, iv[IV_DIST], xs, p, dd, _scratch(w, nq))
+    d0, dL = _disturbances(t, iv[IV_DIST], xs, p, dd, scratch)
     u0 = u0_law(theta, theta_dot, wxx0, e0, p[THD], Ih, EIv, p[MU1], p[MU2], p[B1])
     if estimate:
         a = theta_dd_hat(wxx0, u0, e0, EIv, Ih)
