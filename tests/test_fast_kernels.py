@@ -67,17 +67,18 @@ def test_compiled_sensors_are_the_plants_readings(n_modes):
     from flexmodal.fast.model import _measure_row
 
     loop, M = _paper_model(n_modes=n_modes)
-    assert M.F_s.size == n_modes  # every mode in the block (odd N: the pair loop's tail runs too)
+    assert M.F_s.size == n_modes  # every mode in the block
     sampler = loop.plant.sampler(loop.controller.measures)
     rng = np.random.default_rng(11)
     meas = np.empty(6 + 3 * M.nq)
-    run = __import__("numba").njit(lambda iv, fv, y, m: kernels.sensors(iv, fv, y, m))
+    qm = np.empty(3 * n_modes)
+    run = __import__("numba").njit(lambda iv, fv, y, m, q: kernels.sensors(iv, fv, y, m, q))
     for _ in range(10):
         y = rng.standard_normal(M.ns) * 1e-3
         ref = _measure_row(loop.controller.readings(sampler(y)))
-        run(M.iv, M.fv, y, meas)
-        # sums of n_modes products in another order (pairs; beta^4 applied to q, not to Phi):
-        # rounding of O(max|term|) sums; 1e-13 relative is ~500 ulp over at most 17 terms
+        run(M.iv, M.fv, y, meas, qm)
+        # sums of n_modes products in another order (BLAS's blocking; beta^4 applied to q, not to
+        # Phi): rounding of O(max|term|) sums; 1e-13 relative is ~500 ulp over at most 17 terms
         for rows in (slice(1, 1 + M.nq), slice(1 + M.nq, 1 + 2 * M.nq), slice(5 + 2 * M.nq, 5 + 3 * M.nq)):
             np.testing.assert_allclose(meas[rows], ref[rows], rtol=0, atol=1e-13 * np.abs(ref[rows]).max())
         np.testing.assert_allclose(meas, ref, rtol=0, atol=1e-13 * np.abs(ref).max())

@@ -300,7 +300,7 @@ def test_sampled_signals_are_the_rhs_signals_bit_for_bit(name):
     t = rng.uniform(0.0, 20.0, 5)
     ev = _CompiledSamples(loop, M).evaluate_many(t, Y)
     w = kernels.work_arrays(M.iv)
-    W = kernels.work_parts(w, M.nq)
+    W = kernels.work_parts(w, M.iv)
     out = np.empty(loop.n_states)
     for k in range(t.size):
         a = kernels.closed_loop_rhs(t[k], Y[k], M.iv, M.fv, w, out)

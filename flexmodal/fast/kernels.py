@@ -5,8 +5,10 @@ The plant enters as three operators (see :mod:`flexmodal.fast.model`): the dynam
 ``[theta, w(nq), w_xxxx(nq), w(L), w_xx(0), w_xxx(L), theta_dot, w_t(nq), w_t(L)]`` (readings
 of positions first, then of rates, so that each state column touches one contiguous block).  For the
 Galerkin plant ``A`` and ``B`` are the dense modal matrices, for the FD plant the banded
-stencils; one CSR loop serves both.  The Galerkin plant's field rows of ``C`` (w, w_xxxx, w_t at
-the nodes) are one matrix of mode shapes, read once for the three (:func:`sensors`).  The laws
+stencils; each is stored as CSR, as a dense band for a column sweep, or as a filled band for one
+BLAS gemv (:func:`csr_matvec`, :mod:`flexmodal.fast.blas`).  The Galerkin plant's field rows of
+``C`` (w, w_xxxx, w_t at the nodes) are one matrix of mode shapes, one BLAS product for the three
+(:func:`sensors`).  The laws
 are the generated kernels of ``flexmodal.fast._generated_paper``; the closed loop around them mirrors
 :meth:`flexmodal.closedloop.ClosedLoop.evaluate` step for step (exact theta_ddot by the
 affine split, or the causal estimate).
@@ -41,6 +43,7 @@ import numpy as np
 
 from . import _cache
 from . import _generated_paper as gen
+from .blas import gemm_acc, gemv_rows
 from .model import (
     DIST_CONSTANT,
     DIST_PAPER,
@@ -53,11 +56,13 @@ from .model import (
     IV_OP,
     IV_OPS,
     IV_THDD,
+    OP_BLOCK,
+    OP_SWEEP,
     PAR,
 )
 from .vmath import vsin
 
-__all__ = ["zero", "copy", "runtime_int", "csr_matvec", "sensors", "row_value", "work_arrays", "work_parts",
+__all__ = ["zero", "copy", "runtime_int", "csr_matvec", "sensors", "work_arrays", "work_parts",
            "evaluate", "closed_loop_rhs", "margins", "all_finite", "sample_signals", "set_callback",
            "WORK_SIZE_FIXED"]
 
@@ -87,7 +92,8 @@ paper_d_from_sin = _inline(gen.paper_d_from_sin)
 
 
 _CALLBACK: list = [None]
-#: Size of the work array beyond 8 nq entries: 6 sensor rows, 2 point forces, 7 scalars.
+#: Size of the work array beyond 8 nq + 3 n_f + ns entries (:func:`_work`): 6 sensor rows, 2 point
+#: forces, 7 scalars.
 WORK_SIZE_FIXED = 6 + 2 + 7
 
 
@@ -125,14 +131,18 @@ def runtime_int(iv, k):
 
 @_internal
 def csr_matvec(iv, fv, op, x, out):
-    """``out[:rows] += M x[:cols]`` for operator ``op`` (0 A, 1 B, 2 C) of the packed model: CSR rows,
-    or a column sweep over the dense band's transpose (column j non-zero in rows
-    ``R[j, 0] <= i < R[j, 1]``, stored from the band's first row ``r0``, ``nb`` values a column);
-    both sum each row in column order (after :func:`zero`, ``0.0 + sum``: the product itself).
-    ``x`` and ``out`` may be longer than the operator."""
+    """``out[:rows] += M x[:cols]`` for operator ``op`` (0 A, 1 B, 2 C) of the packed model, by its
+    storage (:data:`flexmodal.fast.model.OP_CSR` ...): CSR rows; a column sweep over the dense band's
+    transpose (column j non-zero in rows ``R[j, 0] <= i < R[j, 1]``, stored from the band's first row
+    ``r0``, ``nb`` values a column), both summing each row in column order; or the band as a block,
+    one BLAS gemv (:func:`flexmodal.fast.blas.gemv_rows`).  ``x`` and ``out`` may be longer than the
+    operator."""
     h = IV_OPS + IV_OP * op
     n, nc, po, io, ro, vo, to = iv[h], iv[h + 1], iv[h + 2], iv[h + 3], iv[h + 4], iv[h + 5], iv[h + 6]
-    if iv[h + 7] == 1:
+    if iv[h + 7] == OP_BLOCK:
+        gemv_rows(fv[to:], x, out[iv[h + 8]:], iv[h + 9], nc)
+        return
+    if iv[h + 7] == OP_SWEEP:
         r0, nb = iv[h + 8], iv[h + 9]
         for j in range(nc):
             xj = x[j]
@@ -153,15 +163,15 @@ def csr_matvec(iv, fv, op, x, out):
 
 
 @_internal
-def sensors(iv, fv, Y, meas):
+def sensors(iv, fv, Y, meas, qm):
     """The sensor vector ``meas = C Y`` (rows of the module docstring): the general operator, then
     the shared field block if the model has one (:func:`flexmodal.fast.model.field_block`).
 
-    The block reads mode shapes ``F_T`` once for the three fields at the nodes, two modes per pass
-    (``w_i += F[j, i] q_j + F[j+1, i] q_j+1``, the same for ``s * q`` and ``q_dot``): a third of
-    the memory traffic of the whole operator and half the stores (measured at N = 32: the sensors
-    3.4 -> 1.8 us; one loop for the three fields beat one loop each, 1.5 against 1.8 us).
-    Pairing changes the rounding of the sums (not bit-identical to ``C @ Y``, ~1e-16 relative).
+    The block's three fields at the nodes are one BLAS product with the mode shapes ``F_T``
+    (n_f, nq): the rows (q, s q, q_dot) gathered into ``qm`` (3 n_f), times ``F_T``, w and w_xxxx
+    (adjacent rows of ``meas``) in one gemm, w_t in a second.  Measured at N = 32: the sensors
+    3.4 us (the whole operator) -> 1.8 us (the block in a loop, two modes per pass) -> 1.0 us.
+    BLAS sums in its own order (not bit-identical to ``C @ Y``, ~1e-16 relative).
     """
     nq = iv[IV_NQ]
     zero(meas, meas.size)
@@ -170,39 +180,14 @@ def sensors(iv, fv, Y, meas):
     if nf == 0:
         return
     to, so, po, ro = iv[IV_FIELD + 1], iv[IV_FIELD + 2], iv[IV_FIELD + 3], iv[IV_FIELD + 4]
-    w, w4, wt = meas[1:1 + nq], meas[1 + nq:1 + 2 * nq], meas[5 + 2 * nq:5 + 3 * nq]
-    j = 0
-    while j + 2 <= nf:  # nf is even (flexmodal.fast.model.pack): no tail loop to compile
-        qa, qb = Y[iv[po + j]], Y[iv[po + j + 1]]
-        sa, sb = fv[so + j] * qa, fv[so + j + 1] * qb
-        va, vb = Y[iv[ro + j]], Y[iv[ro + j + 1]]
-        ra = fv[to + j * nq:to + (j + 1) * nq]
-        rb = fv[to + (j + 1) * nq:to + (j + 2) * nq]
-        for i in range(nq):
-            a, b = ra[i], rb[i]
-            w[i] += a * qa + b * qb
-            w4[i] += a * sa + b * sb
-            wt[i] += a * va + b * vb
-        j += 2
-
-
-@_inline
-def row_value(iv, fv, op, i, x, init):
-    """Row ``i`` of :func:`csr_matvec` (``out[i]`` equal to ``init`` before the call): the same
-    products summed in the same order, so the value is bit-identical to the full product's."""
-    h = IV_OPS + IV_OP * op
-    nc, po, io, ro, vo, to = iv[h + 1], iv[h + 2], iv[h + 3], iv[h + 4], iv[h + 5], iv[h + 6]
-    if iv[h + 7] == 1:
-        r0, nb = iv[h + 8], iv[h + 9]
-        acc = init
-        for j in range(nc):
-            if iv[ro + 2 * j] <= i < iv[ro + 2 * j + 1]:
-                acc += fv[to + j * nb + i - r0] * x[j]
-        return acc
-    s = 0.0
-    for k in range(iv[po + i], iv[po + i + 1]):
-        s += fv[vo + k] * x[iv[io + k]]
-    return init + s
+    for j in range(nf):
+        q = Y[iv[po + j]]
+        qm[j] = q
+        qm[nf + j] = fv[so + j] * q
+        qm[2 * nf + j] = Y[iv[ro + j]]
+    F = fv[to:]
+    gemm_acc(qm, F, meas[1:], 2, nf, nq, 1.0)  # rows w, w_xxxx
+    gemm_acc(qm[2 * nf:], F, meas[5 + 2 * nq:], 1, nf, nq, 1.0)  # row w_t
 
 
 @_internal
@@ -229,28 +214,40 @@ def work_arrays(iv: np.ndarray) -> np.ndarray:
 
     Allocated in numpy and passed to the compiled steppers: compiled, the allocation was a function
     of its own (~600 lines of machine code) generated again in each stepper that called it."""
-    return np.zeros(WORK_SIZE_FIXED + 8 * int(iv[IV_NQ]))
+    return np.zeros(WORK_SIZE_FIXED + 8 * int(iv[IV_NQ]) + 3 * int(iv[IV_FIELD]) + int(iv[IV_NS]))
 
 
 @_inline
-def _work(w, nq):
-    """Views of the work array: (sensors, forces, u, d_hat, d, scalars, scratch).
+def _work_sizes(nq, nf, ns):
+    """Sizes of the work array's parts in order (see :func:`_work`); the 7 scalars end it."""
+    return 6 + 3 * nq, 2 + nq, nq, nq, nq, nq, 3 * nf, ns
+
+
+@_inline
+def _work(w, iv):
+    """Views of the work array: (sensors, forces, u, d_hat, d, scalars, scratch, modes, products).
 
     After an evaluation they hold its signals: the sensor rows, the total forces, u(x),
     d_hat(x), d(x) and the scalars (u0, uL, d0, dL, d0_hat, dL_hat, theta_ddot; the last entry of the
-    array); the scratch field (nq, between d and the scalars) holds the sines' arguments of the paper's
-    d(x, t).
+    array).  Scratch: the sines' arguments of the paper's d(x, t) (nq), the field block's mode
+    coordinates (3 n_f, :func:`sensors`) and the plant product of an evaluation without ``out`` (ns).
     """
-    o1 = 6 + 3 * nq
-    o2 = o1 + 2 + nq
-    o3, o4, o5, o6 = o2 + nq, o2 + 2 * nq, o2 + 3 * nq, o2 + 4 * nq
-    return w[:o1], w[o1:o2], w[o2:o3], w[o3:o4], w[o4:o5], w[o6:], w[o5:o6]
+    s0, s1, s2, s3, s4, s5, s6, s7 = _work_sizes(iv[IV_NQ], iv[IV_FIELD], iv[IV_NS])
+    o1 = s0
+    o2 = o1 + s1
+    o3 = o2 + s2
+    o4 = o3 + s3
+    o5 = o4 + s4
+    o6 = o5 + s5
+    o7 = o6 + s6
+    o8 = o7 + s7
+    return w[:o1], w[o1:o2], w[o2:o3], w[o3:o4], w[o4:o5], w[o8:], w[o5:o6], w[o6:o7], w[o7:o8]
 
 
-def work_parts(w: np.ndarray, nq: int) -> tuple[np.ndarray, ...]:
+def work_parts(w: np.ndarray, iv: np.ndarray) -> tuple[np.ndarray, ...]:
     """``_work`` in Python: views (sensors, forces, u, d_hat, d, scalars) of a work array."""
-    parts = np.split(w, np.cumsum([6 + 3 * nq, 2 + nq, nq, nq, nq, nq]))
-    return (*parts[:5], parts[6])
+    parts = np.split(w, np.cumsum(_work_sizes(int(iv[IV_NQ]), int(iv[IV_FIELD]), int(iv[IV_NS]))))
+    return (*parts[:5], parts[8])
 
 
 @_internal
@@ -259,8 +256,8 @@ def evaluate(t, Y, iv, fv, w, out, st, fail_y, ff):
     work array ``w`` (the joint acceleration used by the laws, rad/s^2, last) and, if ``out`` is not
     empty, dY/dt into ``out``.
 
-    With an empty ``out`` only the joint-acceleration row of the plant's dynamics is formed (the exact
-    theta'' the laws feed forward), bit-identical to the full evaluation's value.
+    With an empty ``out`` the plant product is formed in scratch only if the laws need the exact
+    theta'' (its joint-acceleration row), by the same calls as the full evaluation: bit-identical.
 
     The steppers' bookkeeping is done here too (a separate compiled function around this one would
     generate its machine code once more): the evaluation is counted in ``st[3]``; if ``out`` is not
@@ -272,8 +269,8 @@ def evaluate(t, Y, iv, fv, w, out, st, fail_y, ff):
     xs, B3s = fv[iv[o]:iv[o] + nq], fv[iv[o + 1]:iv[o + 1] + nq]
     ffs, ff_resp, p = fv[iv[o + 2]:iv[o + 2] + nq], fv[iv[o + 3]:iv[o + 3] + ns], fv[iv[o + 4]:]
     estimate = iv[IV_EST] != 0
-    meas, f, uf, dh, dd, sv, scratch = _work(w, nq)
-    sensors(iv, fv, Y, meas)
+    meas, f, uf, dh, dd, sv, scratch, qm, prod = _work(w, iv)
+    sensors(iv, fv, Y, meas, qm)
     iw, iw4, iwt = 1, 1 + nq, 5 + 2 * nq
     theta, theta_dot = meas[0], meas[4 + 2 * nq]
     wL, wtL, wxx0, wxxxL = meas[1 + 2 * nq], meas[5 + 3 * nq], meas[2 + 2 * nq], meas[3 + 2 * nq]
@@ -297,16 +294,19 @@ def evaluate(t, Y, iv, fv, w, out, st, fail_y, ff):
                    B3s[i])
         uf[i] = ui
         f[2 + i] = ui + dd[i]
-    if full:
-        zero(out, ns)
-        csr_matvec(iv, fv, runtime_int(iv, 0), Y, out)
-        csr_matvec(iv, fv, runtime_int(iv, 1), f, out)
-    if not estimate:
-        i_thdd = iv[IV_THDD]
-        if full:
-            acc = out[i_thdd]
+    if full or not estimate:  # the plant product (without out: for theta'' alone, into scratch)
+        if not full:
+            out_p = prod
         else:
-            acc = row_value(iv, fv, 1, i_thdd, f, row_value(iv, fv, 0, i_thdd, Y, 0.0))
+            out_p = out
+        zero(out_p, ns)
+        csr_matvec(iv, fv, runtime_int(iv, 0), Y, out_p)
+        csr_matvec(iv, fv, runtime_int(iv, 1), f, out_p)
+    if not estimate:
+        if full:
+            acc = out[iv[IV_THDD]]
+        else:
+            acc = prod[iv[IV_THDD]]
         a = acc / (1.0 - p[FFS])
         if full:
             for j in range(ns):
@@ -353,8 +353,9 @@ def margins(Y, iv, fv, w, g):
     nq = iv[IV_NQ]
     p = fv[iv[IV_FLOATS + 4]:]
     B3s = fv[iv[IV_FLOATS + 1]:iv[IV_FLOATS + 1] + nq]
-    meas = w[:6 + 3 * nq]
-    sensors(iv, fv, Y, meas)
+    W = _work(w, iv)
+    meas = W[0]
+    sensors(iv, fv, Y, meas, W[7])
     g[0] = (p[B1] - abs(meas[0] - p[THD])) / p[B1] - p[TOL]
     g[1] = (p[B2] - abs(meas[1 + 2 * nq])) / p[B2] - p[TOL]
     m3 = 1.0
@@ -383,7 +384,7 @@ def sample_signals(t: np.ndarray, Y: np.ndarray, iv: np.ndarray, fv: np.ndarray,
 @_jit
 def _sample_signals(t, Y, iv, fv, w, count, meas, sv, u, dh, d):
     """:func:`sample_signals` with its work array ``w`` and counter ``count`` (int64, 4) given."""
-    W = _work(w, iv[IV_NQ])
+    W = _work(w, iv)
     out = np.empty(0)
     fail_t = np.empty(2)  # unused: with an empty ``out`` an evaluation cannot fail
     for k in range(t.size):

@@ -28,7 +28,8 @@ from ..disturbances import paper_disturbances
 from . import _generated_paper as gen
 
 __all__ = ["CompiledModel", "Unsupported", "build_model", "pack", "PAR", "DIST_PAPER", "DIST_CONSTANT",
-           "DIST_CALLBACK", "COMPILED_CONTROLLERS", "field_block", "FIELD_RTOL", "IV_OP"]
+           "DIST_CALLBACK", "COMPILED_CONTROLLERS", "field_block", "FIELD_RTOL", "IV_OP", "OP_CSR",
+           "OP_SWEEP", "OP_BLOCK", "BLOCK_FILL"]
 
 #: Registry names of the controllers with generated kernels (:mod:`flexmodal.fast.codegen`).
 COMPILED_CONTROLLERS = ("paper",)
@@ -119,6 +120,20 @@ def _measure_rows(meas) -> np.ndarray:
 #: stencils (at most 13 % filled) stay CSR.  A vectorised dense sweep costs about a sixth of a CSR
 #: entry per entry (measured), so dense pays from ~0.15 up.
 DENSE_FILL = 0.2
+
+
+#: Operator storage (:attr:`CompiledModel.iv`, no unit): CSR rows (sparse operators).
+OP_CSR = 0
+#: Operator storage: the dense band transposed, swept column by column over each column's rows.
+OP_SWEEP = 1
+#: Operator storage: the dense band row-major, one BLAS gemv (:mod:`flexmodal.fast.blas`).
+OP_BLOCK = 2
+#: A dense operator whose band (the rows its columns reach) is at least this full is stored as a
+#: block for BLAS (the Galerkin input map: full), else for the sweep, which skips each column's
+#: zeros (the Galerkin dynamics: a quarter full; the six point readings of the sensors).  gemv does
+#: a full band's entries ~2.8x faster than the sweep (0.46 against 1.28 us at N = 32, measured), so
+#: it pays from about 0.4 filled.
+BLOCK_FILL = 0.5
 
 
 def _csr(M: np.ndarray, dense: bool | None = None) -> tuple[np.ndarray, ...]:
@@ -306,10 +321,10 @@ def build_model(loop: ClosedLoop) -> CompiledModel:
 
 #: Layout of the head of :attr:`CompiledModel.iv`: sizes and flags, then :data:`IV_OP` entries per
 #: operator (A, B, C: rows, columns, then the offsets of ptr, ind, R in ``iv`` and of val, dense band
-#: in ``fv``, then 1 if dense, the band's first row and its width), then the offsets of x, B3, ff,
-#: ff_resp, par in ``fv``, then the field block (:func:`field_block`): its number of modes (0: none;
-#: even, a zero mode appended to an odd count), the offsets of F_T and F_s in ``fv`` and of F_pos and
-#: F_rate in ``iv``.
+#: in ``fv``, then the storage (:data:`OP_CSR`, :data:`OP_SWEEP`, :data:`OP_BLOCK`), the band's first
+#: row and its width), then the offsets of x, B3, ff, ff_resp, par in ``fv``, then the field block
+#: (:func:`field_block`): its number of modes (0: none), the offsets of F_T and F_s in ``fv`` and of
+#: F_pos and F_rate in ``iv``.
 IV_NS, IV_NQ, IV_THDD, IV_EST, IV_DIST = range(5)
 IV_OPS = 5
 #: Entries of :attr:`CompiledModel.iv`'s head per operator.
@@ -346,19 +361,19 @@ def pack(parts) -> tuple[np.ndarray, np.ndarray]:
         head[h + 3] = put_i(ind)
         head[h + 4] = put_i(R)
         head[h + 5] = put_f(val)
-        # a dense operator as the band of rows its columns reach (B: the 33 acceleration rows of 66),
-        # transposed: each column's values contiguous, and half the memory of the full transpose
+        # a dense operator as the band of rows its columns reach (B: the 33 acceleration rows of 66):
+        # a filled band as a row-major block (BLAS), else transposed for the column sweep (each
+        # column's values contiguous); half the memory of the full matrix either way
         used = R[:, 1] > R[:, 0]
         r0, r1 = (int(R[used, 0].min()), int(R[used, 1].max())) if MT.shape[0] > 0 and used.any() else (0, 0)
-        head[h + 6] = put_f(MT[:, r0:r1])
-        head[h + 7] = 1 if MT.shape[0] > 0 else 0
+        kind = OP_CSR if MT.shape[0] == 0 else (
+            OP_BLOCK if np.sum(R[:, 1] - R[:, 0]) >= BLOCK_FILL * (r1 - r0) * R.shape[0] else OP_SWEEP)
+        head[h + 6] = put_f(MT[:, r0:r1].T if kind == OP_BLOCK else MT[:, r0:r1])
+        head[h + 7] = kind
         head[h + 8], head[h + 9] = r0, r1 - r0
     for k, a in enumerate(parts[20:25]):
         head[IV_FLOATS + k] = put_f(a)
     F_T, F_s, F_pos, F_rate = parts[25:29]
-    if F_s.size % 2:  # an even count for the kernels' two-mode passes: a zero mode (adds 0 q exactly)
-        F_T = np.vstack([F_T, np.zeros((1, F_T.shape[1]))])
-        F_s, F_pos, F_rate = np.append(F_s, 0.0), np.append(F_pos, F_pos[-1]), np.append(F_rate, F_rate[-1])
     head[IV_FIELD] = F_s.size
     head[IV_FIELD + 1] = put_f(F_T)
     head[IV_FIELD + 2] = put_f(F_s)
