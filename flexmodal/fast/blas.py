@@ -31,7 +31,7 @@ from numba.core import cgutils, types
 from numba.extending import intrinsic
 from numba.np.linalg import ensure_blas
 
-__all__ = ["gemv_acc", "gemm_acc", "gemv_rows", "GEMV_SINGLE_THREAD"]
+__all__ = ["gemm_acc", "gemv_rows", "GEMV_SINGLE_THREAD"]
 
 ensure_blas()  # SciPy's BLAS (a core dependency): a clear ImportError here rather than in a kernel
 
@@ -54,12 +54,9 @@ def _slot(context, builder, ty, value):
 
 
 @intrinsic
-def gemv_acc(typingctx, a, x, y, rows, cols):
-    """``y[:rows] += A @ x[:cols]`` with ``A`` (rows, cols) row-major from ``a``'s first entry.
-
-    Float64 1-D arrays (contiguous views: their first entries are where the data start).  Returns
-    the BLAS wrapper's status (0; -1 if SciPy's BLAS could not be loaded).
-    """
+def _gemv(typingctx, a, x, y, rows, cols):
+    """``y[:rows] += A @ x[:cols]``, ``A`` (rows, cols) row-major from ``a``'s first entry (see
+    :func:`gemv_rows`); returns the BLAS wrapper's status (0; -1 if SciPy's BLAS could not be loaded)."""
     sig = types.int32(a, x, y, rows, cols)
 
     def codegen(context, builder, signature, args):
@@ -80,9 +77,8 @@ def gemv_acc(typingctx, a, x, y, rows, cols):
 
 
 @intrinsic
-def gemm_acc(typingctx, a, b, c, m, k, n, beta):
-    """``C = A @ B + beta C`` for row-major ``A`` (m, k), ``B`` (k, n), ``C`` (m, n) from the first
-    entries of the float64 1-D arrays ``a``, ``b``, ``c``.  Returns the BLAS wrapper's status."""
+def _gemm(typingctx, a, b, c, m, k, n, beta):
+    """``C = A @ B + beta C`` (see :func:`gemm_acc`); returns the BLAS wrapper's status."""
     sig = types.int32(a, b, c, m, k, n, beta)
 
     def codegen(context, builder, signature, args):
@@ -105,13 +101,24 @@ def gemm_acc(typingctx, a, b, c, m, k, n, beta):
     return sig, codegen
 
 
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def gemm_acc(a, b, c, m, k, n, beta):
+    """``C = A @ B + beta C`` for row-major ``A`` (m, k), ``B`` (k, n), ``C`` (m, n) from the first
+    entries of the float64 1-D arrays ``a``, ``b``, ``c`` (contiguous views: their first entries are
+    where the data start).  Returns the BLAS wrapper's status (0; -1 if SciPy's BLAS could not be
+    loaded)."""
+    return _gemm(a, b, c, m, k, n, beta)
+
+
 @numba.njit(cache=True, error_model="numpy", no_cpython_wrapper=True)
 def gemv_rows(a, x, y, rows, cols):
-    """:func:`gemv_acc` in row chunks of fewer than :data:`GEMV_SINGLE_THREAD` entries (one chunk
-    up to that size): OpenBLAS then never wakes its threads for it."""
+    """``y[:rows] += A @ x[:cols]`` with ``A`` (rows, cols) row-major from ``a``'s first entry
+    (float64 1-D arrays, contiguous views), one BLAS gemv per row chunk of fewer than
+    :data:`GEMV_SINGLE_THREAD` entries (one chunk up to that size): OpenBLAS then never wakes its
+    threads for it."""
     step = max(1, (GEMV_SINGLE_THREAD - 1) // max(cols, 1))
     r = 0
     while r < rows:
         nr = min(step, rows - r)
-        gemv_acc(a[r * cols:], x, y[r:], nr, cols)
+        _gemv(a[r * cols:], x, y[r:], nr, cols)
         r += nr

@@ -92,7 +92,7 @@ paper_d_from_sin = _inline(gen.paper_d_from_sin)
 
 
 _CALLBACK: list = [None]
-#: Size of the work array beyond 8 nq + 3 n_f + ns entries (:func:`_work`): 6 sensor rows, 2 point
+#: Size of the work array beyond 8 nq + 3 n_f + ns entries (``_work``): 6 sensor rows, 2 point
 #: forces, 7 scalars.
 WORK_SIZE_FIXED = 6 + 2 + 7
 
