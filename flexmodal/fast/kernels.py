@@ -37,6 +37,7 @@ the choices are measured ones (``flexmodal bench --case compile-first``, numba's
 from __future__ import annotations
 
 import math
+import threading
 
 import numba
 import numpy as np
@@ -44,7 +45,9 @@ import numpy as np
 from . import _cache
 from . import _generated_paper as gen
 from .blas import gemm_acc, gemv_rows
+from .threads import SAMPLES_PER_THREAD, sample_threads
 from .model import (
+    DIST_CALLBACK,
     DIST_CONSTANT,
     DIST_PAPER,
     IV_DIST,
@@ -377,11 +380,41 @@ def sample_signals(t: np.ndarray, Y: np.ndarray, iv: np.ndarray, fv: np.ndarray,
     (n_t, nq).  The steppers call it after their run.  The work array and the (unused) evaluation
     counter are allocated here, in numpy: an int64 ``np.zeros`` inside a kernel compiles an
     implementation of its own.
+
+    The samples are independent: with :func:`flexmodal.fast.threads.sample_threads` > 1 and at least
+    :data:`~flexmodal.fast.threads.SAMPLES_PER_THREAD` samples a thread, the later part runs in a second thread (the compiled
+    sampler releases the GIL), each part with its own work array, so the values are the same.
     """
-    _sample_signals(t, Y, iv, fv, work_arrays(iv), np.zeros(4, dtype=np.int64), meas, sv, u, dh, d)
+    n = t.size
+    k = min(sample_threads(), n // SAMPLES_PER_THREAD)
+    if k < 2 or iv[IV_DIST] == DIST_CALLBACK:  # a Python callback holds the GIL anyway
+        _sample_signals(t, Y, iv, fv, work_arrays(iv), np.zeros(4, dtype=np.int64), meas, sv, u, dh, d)
+        return
+    h = n // 2
+    errors: list[BaseException] = []
+
+    def later() -> None:
+        try:
+            _sample_signals(t[h:], Y[h:], iv, fv, work_arrays(iv), np.zeros(4, dtype=np.int64), meas[h:],
+                            sv[h:], u[h:], dh[h:], d[h:])
+        except BaseException as exc:  # re-raised in the caller's thread
+            errors.append(exc)
+
+    # a thread per call, not a pool: a pool made before a sweep forks its workers would be dead there
+    worker = threading.Thread(target=later, name="flexmodal-samples", daemon=True)
+    worker.start()
+    try:
+        _sample_signals(t[:h], Y[:h], iv, fv, work_arrays(iv), np.zeros(4, dtype=np.int64), meas[:h], sv[:h],
+                        u[:h], dh[:h], d[:h])
+    finally:
+        worker.join()
+    if errors:
+        raise errors[0]
 
 
-@_jit
+
+
+@numba.njit(cache=True, error_model="numpy", nogil=True)
 def _sample_signals(t, Y, iv, fv, w, count, meas, sv, u, dh, d):
     """:func:`sample_signals` with its work array ``w`` and counter ``count`` (int64, 4) given."""
     W = _work(w, iv)
