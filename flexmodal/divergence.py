@@ -74,14 +74,21 @@ class DeflectionGuard:
                              f"beyond solver.divergence_limit * L = {self.limit:.4g} m")
 
 
-def truncate_diverged(out, guard: DeflectionGuard):
+def truncate_diverged(out, guard: DeflectionGuard, w_max: np.ndarray | None = None):
     """``out`` (an :class:`~flexmodal.integrate.IntegrationOutcome`) stopped at its first sample
     beyond the guard's limit, with status :data:`DIVERGED`; unchanged if none is, or if it has
-    already stopped on the guard."""
+    already stopped on the guard.
+
+    ``w_max`` (one per sample, m): the largest |w| over the guard's points (the nodes and the tip),
+    if the caller has the deflections there already (the compiled path's sensor rows); else they
+    are computed from ``out.Y``.  A NaN deflection is not beyond (as in the comparison of each point):
+    take the maximum with ``numpy.fmax``."""
     if out.status == DIVERGED or out.Y.size == 0:
         return out
-    W = np.abs(out.Y[:, guard._pos] @ guard._rows.T)
-    beyond = np.flatnonzero((W > guard.limit).any(axis=1))
+    if w_max is None:
+        beyond = np.flatnonzero((np.abs(out.Y[:, guard._pos] @ guard._rows.T) > guard.limit).any(axis=1))
+    else:
+        beyond = np.flatnonzero(np.asarray(w_max) > guard.limit)
     if beyond.size == 0:
         return out
     k = int(beyond[0])

@@ -111,7 +111,7 @@ def simulate(scenario: Scenario, plant: Plant | None = None, progress=None, loop
     return finish(loop, out, time.perf_counter() - t_start)
 
 
-def finish(loop: ClosedLoop, out, wall: float, sampled=None) -> SimulationResult:
+def finish(loop: ClosedLoop, out, wall: float, sampled=None, w_max=None) -> SimulationResult:
     """The result of a run: signals at the samples and the metadata (status, violation, ...).
 
     Parameters
@@ -124,11 +124,14 @@ def finish(loop: ClosedLoop, out, wall: float, sampled=None) -> SimulationResult
     sampled : optional
         What :func:`collect` evaluates the laws' signals on instead of ``loop`` (the compiled
         path passes its kernels' sampler; same attributes and ``evaluate_many``).
+    w_max : numpy.ndarray, optional
+        Largest |w| (m) over the plant's nodes and the tip per sample of ``out``, for the divergence
+        guard, if the caller has them (:func:`flexmodal.divergence.truncate_diverged`).
     """
     scenario = loop.scenario
     # the guard on samples computed elsewhere (the compiled path); a no-op on the numpy path's
     guard = DeflectionGuard(loop.plant, scenario.beam.L, scenario.solver.divergence_limit)
-    out = truncate_diverged(out, guard)
+    out = truncate_diverged(out, guard, w_max)
     result = collect(loop if sampled is None else sampled, out.t, out.Y)
     violation = None
     if out.status == "barrier_violated":

@@ -385,3 +385,70 @@ def test_one_sampler_per_request():
     y = np.random.default_rng(5).standard_normal(plant.n_states)
     for a, b in zip(s(y), fresh(y), strict=True):
         np.testing.assert_array_equal(a, b)
+
+
+
+@pytest.mark.parametrize("name", ["modal-true", "fd-estimate"])
+def test_divergence_guard_reads_the_samplers_deflections(name):
+    """The compiled path gives the guard its sensor rows' max |w| over the nodes and the tip
+    (``_deflection_max``): the guard's own product of the same rows, summed in another order, and
+    the same first sample beyond a limit that cuts the samples (no diverging paper run needed)."""
+    from flexmodal.divergence import DeflectionGuard, truncate_diverged
+    from flexmodal.fast.api import _deflection_max, _sample_arrays
+    from flexmodal.integrate import IntegrationOutcome
+
+    sc = paper_scenario(**SCENARIOS[name])
+    loop = ClosedLoop(build_plant(sc), sc)
+    M = build_model(loop)
+    rng = np.random.default_rng(5)
+    t = np.linspace(0.0, 1.0, 40)
+    Y = loop.initial_state() + rng.standard_normal((t.size, loop.n_states)) * 1e-3
+    meas, sv, u, dh, d = _sample_arrays(M, t.size)
+    kernels.sample_signals(t, Y, M.iv, M.fv, meas, sv, u, dh, d)
+    wmax = _deflection_max(loop, M, meas)
+    g = DeflectionGuard(loop.plant, sc.beam.L, 1.0)
+    ref = np.abs(Y[:, g._pos] @ g._rows.T).max(axis=1)
+    # sums of N mode products (FD: the state itself) in BLAS's order against numpy's: ~1e-16 relative
+    np.testing.assert_allclose(wmax, ref, rtol=1e-13, atol=0)
+    out = IntegrationOutcome(t, Y, "ok", None, "completed", 0)
+    cut = DeflectionGuard(loop.plant, sc.beam.L, float(np.median(ref)) / sc.beam.L)
+    a, b = truncate_diverged(out, cut), truncate_diverged(out, cut, wmax)
+    assert a.status == b.status == "diverged" and 0 < a.t.size < t.size
+    assert np.array_equal(a.t, b.t) and a.event == b.event
+    # a NaN deflection is not beyond, and does not hide a point that is (numpy.fmax)
+    meas[0, 1], meas[0, 2] = np.nan, 2 * cut.limit
+    nan_max = _deflection_max(loop, M, meas)
+    assert nan_max[0] == 2 * cut.limit
+    nan_max[1:] = np.nan
+    c = truncate_diverged(out, cut, nan_max)
+    assert c.status == "diverged" and c.t.size == 1
+    assert truncate_diverged(out, cut, np.full(t.size, np.nan)).status == "ok"
+
+
+def test_samples_in_two_threads_are_the_samples_in_one():
+    """The sampler's halves in two threads (flexmodal.fast.threads) give the values of one thread,
+    bit for bit (each sample is evaluated alone, each half with its own work array)."""
+    from flexmodal.fast.api import _sample_arrays
+    from flexmodal.fast.threads import SAMPLES_PER_THREAD, sample_threads
+
+    sc = paper_scenario(**SCENARIOS["modal-true"])
+    loop = ClosedLoop(build_plant(sc), sc)
+    M = build_model(loop)
+    n = 2 * SAMPLES_PER_THREAD + 1
+    t = np.linspace(0.0, 2.0, n)
+    Y = loop.initial_state() + np.random.default_rng(9).standard_normal((n, loop.n_states)) * 1e-5
+    before = sample_threads()
+    try:
+        got = []
+        for k in (1, 2):
+            sample_threads(k)
+            arrays = _sample_arrays(M, n)
+            kernels.sample_signals(t, Y, M.iv, M.fv, *arrays)
+            got.append(arrays)
+    finally:
+        sample_threads(before)
+    for a, b in zip(*got, strict=True):
+        np.testing.assert_array_equal(a, b)
+    for bad in (0, 3, 1.5, True):
+        with pytest.raises(ValueError, match="sample threads must be 1 or 2"):
+            sample_threads(bad)

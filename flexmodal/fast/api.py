@@ -151,7 +151,8 @@ def _run(scenario: Scenario, loop: ClosedLoop, M, t_start: float, progress) -> S
     if progress is not None:
         progress(float(out.t[-1]))
     n = out.t.size
-    result = finish(loop, out, wall, _CompiledSamples(loop, M, out.t, tuple(a[:n] for a in samples)))
+    result = finish(loop, out, wall, _CompiledSamples(loop, M, out.t, tuple(a[:n] for a in samples)),
+                    _deflection_max(loop, M, samples[0][:n]))
     result.meta["backend"] = "fast"
     result.meta["fast"] = {"method": method, "requested_method": s.method,
                            "disturbances": ("paper", "constant", "python callback")[M.dist_kind]}
@@ -182,6 +183,16 @@ def _outcome(loop: ClosedLoop, st, ff, fail_y, out_t, out_Y) -> IntegrationOutco
     elif code == stepper.FAILED:
         status, message = "non_finite", f"integrator failed at t = {ff[1]:.6g} s"
     return IntegrationOutcome(out_t[:n].copy(), out_Y[:n].copy(), status, event, message, nfev)
+
+
+def _deflection_max(loop: ClosedLoop, model, meas: np.ndarray) -> np.ndarray | None:
+    """Largest |w| (m) at the nodes and the tip per sample, from the sampler's sensor rows (the
+    divergence guard's points when the loop's nodes are the plant's), else None (the guard then
+    computes them).  The same deflections as the guard's own product, summed in another order."""
+    if not np.array_equal(loop.x, loop.plant.x_nodes):
+        return None
+    nq = model.nq
+    return np.fmax(np.fmax.reduce(np.abs(meas[:, 1:1 + nq]), axis=1), np.abs(meas[:, 1 + 2 * nq]))
 
 
 def _sample_arrays(model, n: int) -> tuple[np.ndarray, ...]:

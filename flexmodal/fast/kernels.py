@@ -45,7 +45,6 @@ import numpy as np
 from . import _cache
 from . import _generated_paper as gen
 from .blas import gemm_acc, gemv_rows
-from .threads import SAMPLES_PER_THREAD, sample_threads
 from .model import (
     DIST_CALLBACK,
     DIST_CONSTANT,
@@ -63,6 +62,7 @@ from .model import (
     OP_SWEEP,
     PAR,
 )
+from .threads import SAMPLES_PER_THREAD, sample_threads
 from .vmath import vsin
 
 __all__ = ["zero", "copy", "runtime_int", "csr_matvec", "sensors", "work_arrays", "work_parts",
@@ -381,9 +381,10 @@ def sample_signals(t: np.ndarray, Y: np.ndarray, iv: np.ndarray, fv: np.ndarray,
     counter are allocated here, in numpy: an int64 ``np.zeros`` inside a kernel compiles an
     implementation of its own.
 
-    The samples are independent: with :func:`flexmodal.fast.threads.sample_threads` > 1 and at least
-    :data:`~flexmodal.fast.threads.SAMPLES_PER_THREAD` samples a thread, the later part runs in a second thread (the compiled
-    sampler releases the GIL), each part with its own work array, so the values are the same.
+    The samples are independent: with :func:`flexmodal.fast.threads.sample_threads` > 1 and at
+    least :data:`~flexmodal.fast.threads.SAMPLES_PER_THREAD` samples a thread, the later half runs
+    in a second thread (the compiled sampler releases the GIL), each half with its own work array,
+    so the values are the same.
     """
     n = t.size
     k = min(sample_threads(), n // SAMPLES_PER_THREAD)
