@@ -149,14 +149,15 @@ def csr_matvec(iv, fv, op, x, out):
         r0, nb = iv[h + 8], iv[h + 9]
         for j in range(nc):
             xj = x[j]
-            a, b = iv[ro + 2 * j], iv[ro + 2 * j + 1]
-            # views from 0 with a branch-free body: the loop LLVM vectorises (3x faster than indexing
-            # from R[j, 0] directly, measured at N = 8)
-            c = to + j * nb - r0
-            row = fv[c + a:c + b]
-            o = out[a:b]
-            for i in range(b - a):
-                o[i] += row[i] * xj
+            # unsigned indices: no negative-index wraparound in the loop, which LLVM then vectorises
+            # (signed indices from R[j, 0] were 3x slower at N = 8), and no array views (each view
+            # is a reference count taken and dropped atomically; the Galerkin dynamics and sensors
+            # made 264 an evaluation): A 0.37 -> 0.25 us, the sensors' point rows 0.24 -> 0.16 us at
+            # N = 32 (measured), the same sums in the same order
+            a, b = np.uint64(iv[ro + 2 * j]), np.uint64(iv[ro + 2 * j + 1])
+            c = np.uint64(to + j * nb - r0)
+            for i in range(a, b):
+                out[i] += fv[c + i] * xj
         return
     for i in range(n):
         s = 0.0
