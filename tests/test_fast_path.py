@@ -452,3 +452,42 @@ def test_samples_in_two_threads_are_the_samples_in_one():
     for bad in (0, 3, 1.5, True):
         with pytest.raises(ValueError, match="sample threads must be 1 or 2"):
             sample_threads(bad)
+
+
+@pytest.mark.parametrize("case", ["full", "barrier"])
+def test_chunked_integration_is_the_integration_in_one_call(case, monkeypatch):
+    """With a second thread the DOP853 run is integrated in chunks of SAMPLE_CHUNK samples (the
+    stepper resumes from its kept state) while the finished chunks' laws are evaluated beside it:
+    every signal, the status and nfev are those of the run in one call, bit for bit, also when a
+    barrier stops it inside a chunk (chunks of 2 samples here: the B2 = 2e-4 m stop at 0.05 s is in
+    the third; the default chunk, 128, runs in the 5 s case)."""
+    from flexmodal.fast import stepper
+    from flexmodal.fast.threads import sample_threads
+
+    sc = paper_scenario(n_modes=6, t_final=5.0 if case == "full" else 1.0, solver=DOP)
+    if case == "barrier":
+        sc = replace(sc, bounds=replace(sc.bounds, B2=2e-4))
+        monkeypatch.setattr(stepper, "SAMPLE_CHUNK", 2)
+    assert sc.t_final / sc.solver.dt_out >= 3 * stepper.SAMPLE_CHUNK  # at least three chunks
+    calls = []
+    compiled = stepper._dop853
+    monkeypatch.setattr(stepper, "_dop853", lambda *a: calls.append(1) or compiled(*a))
+    before = sample_threads()
+    try:
+        runs, counts = [], []
+        for k in (1, 2):
+            sample_threads(k)
+            calls.clear()
+            runs.append(simulate_fast(sc))
+            counts.append(len(calls))
+    finally:
+        sample_threads(before)
+    one, chunked = runs
+    assert counts[0] == 1 and counts[1] >= 3  # one call, and chunks
+    assert one.status == chunked.status == ("ok" if case == "full" else "barrier_violated")
+    assert one.meta["nfev"] == chunked.meta["nfev"] and one.meta["violation"] == chunked.meta["violation"]
+    if case == "barrier":
+        assert 2 * stepper.SAMPLE_CHUNK < one.t.size < 20  # stopped inside a later chunk
+    assert one.signals.keys() == chunked.signals.keys()
+    for k, v in one.signals.items():
+        np.testing.assert_array_equal(chunked.signals[k], v, err_msg=k)

@@ -130,7 +130,7 @@ def _run(scenario: Scenario, loop: ClosedLoop, M, t_start: float, progress) -> S
     t_eval = sample_times(scenario.t_final, s.dt_out)
     out_t = np.empty(t_eval.size + 2)
     out_Y = np.empty((t_eval.size + 2, Y0.size))
-    st = np.zeros(4, dtype=np.int64)
+    st = np.zeros(stepper.ST_SIZE, dtype=np.int64)
     ff = np.zeros(2)
     fail_y = np.zeros(Y0.size)
     method = FAST_METHODS[s.method]
@@ -171,7 +171,7 @@ def _nonfinite_message(loop: ClosedLoop, t: float, y: np.ndarray) -> str:
 def _outcome(loop: ClosedLoop, st, ff, fail_y, out_t, out_Y) -> IntegrationOutcome:
     from . import stepper
 
-    n, code, index, nfev = (int(v) for v in st)
+    n, code, index, nfev = (int(v) for v in st[:4])
     status, event, message = "ok", None, "completed"
     if code == stepper.NON_FINITE_AT_START:
         raise NonFiniteSignalError(_nonfinite_message(loop, float(ff[1]), fail_y))

@@ -19,15 +19,19 @@ before its loop).
 from __future__ import annotations
 
 import math
+import queue
+import threading
 
 import numba
 import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
-from .kernels import copy, evaluate, margins, runtime_int, sample_signals, work_arrays
+from .kernels import _sample_signals, copy, evaluate, margins, runtime_int, sample_signals, work_arrays
+from .model import DIST_CALLBACK, IV_DIST
+from .threads import sample_threads
 
 __all__ = ["dop853", "rk4", "DOP853_TABLES", "OK", "BARRIER", "NON_FINITE", "FAILED",
-           "NON_FINITE_AT_START"]
+           "NON_FINITE_AT_START", "ST_SIZE", "STARTED", "DONE", "SAMPLE_CHUNK"]
 
 #: Status code in ``info[1]`` (no unit): the integration reached its final time.
 OK = 0
@@ -41,6 +45,13 @@ FAILED = 3
 #: Status code in ``info[1]`` (no unit): the first evaluations (made before the loop, as the numpy
 #: path makes them) were non-finite.
 NON_FINITE_AT_START = 4
+#: Length of the steppers' ``st`` array: [samples, status, barrier index, nfev, next sample index,
+#: run state].
+ST_SIZE = 6
+#: Index of the run state in ``st`` (0 not started, 1 running, :data:`DONE`).
+STARTED = 5
+#: Run state (no unit): the run has ended (any status).
+DONE = 2
 
 _NS = _dop.N_STAGES
 #: (A, B, C, E3, E5, D, A_extra, C_extra) of scipy's DOP853, as scipy's solver slices them.
@@ -218,16 +229,82 @@ def _after_step(kind, t_old, t1, D, y_old, h, y1, iv, fv, w, g, tmp, t_eval, k, 
 
 def dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff, fail_y,
            s_meas, s_sv, s_u, s_dh, s_d) -> None:
-    """``_dop853`` (the integration), then the laws' signals at its samples into ``s_*`` (rows as
-    ``out_Y``; see :func:`flexmodal.fast.kernels.sample_signals`).
+    """``_dop853`` (the integration) and the laws' signals at its samples into ``s_*`` (rows as
+    ``out_Y``; see :func:`flexmodal.fast.kernels.sample_signals`).  ``st`` (int64, :data:`ST_SIZE`).
 
-    Two compiled calls from Python, not one compiled entry point: numba's IR inlining of the stepper
-    body into an entry point cost ~1.5 s of compile time, and the sampler compiled once serves both
-    methods (inlined into each stepper instead, the first process compiled ~0.5-1 s longer).
+    Two compiled functions called from Python, not one compiled entry point: numba's IR inlining of
+    the stepper body into an entry point cost ~1.5 s of compile time, and the sampler compiled once
+    serves both methods (inlined into each stepper instead, the first process compiled ~0.5-1 s
+    longer).
+
+    With a second thread for the sampler (:func:`flexmodal.fast.threads.sample_threads`) and at least
+    two chunks of samples, the integration runs in chunks of :data:`SAMPLE_CHUNK` samples (the
+    stepper keeps its state between calls) and each finished chunk's samples are evaluated in the
+    second thread while the next chunk integrates (both release the GIL): the samples' laws, ~15 %
+    of a paper run at N = 32, then cost only their last chunk.  The values are the same either way
+    (the same steps; each sample is evaluated alone).
     """
-    _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff, fail_y,
-            work_arrays(iv))
-    _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d)
+    n = y0.size
+    y, f, fs = np.empty(n), np.empty(n), np.zeros(2)
+    w = work_arrays(iv)
+    st[STARTED] = 0
+    if sample_threads() < 2 or iv[IV_DIST] == DIST_CALLBACK or t_eval.size < 2 * SAMPLE_CHUNK:
+        _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff,
+                fail_y, w, y, f, fs, out_t.size + 1)
+        _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d)
+        return
+    with _ChunkSampler(iv, fv, out_t, out_Y, (s_meas, s_sv, s_u, s_dh, s_d)) as sampler:
+        done = 0
+        while st[STARTED] != DONE:
+            _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff,
+                    fail_y, w, y, f, fs, done + SAMPLE_CHUNK)
+            if st[1] == NON_FINITE_AT_START:
+                break
+            sampler.submit(done, int(st[0]))
+            done = int(st[0])
+
+
+#: Samples per chunk of the chunked integration (:func:`dop853`): the last chunk's laws are not
+#: overlapped (~0.8 ms at N = 32); each return to Python costs ~10 us.
+SAMPLE_CHUNK = 128
+
+
+class _ChunkSampler:
+    """A thread evaluating the laws at finished chunks of samples (``submit(a, b)``: rows a..b-1),
+    with its own work array; leaving the ``with`` block waits for it and re-raises its error."""
+
+    def __init__(self, iv, fv, out_t, out_Y, outs) -> None:
+        self._args = (iv, fv, out_t, out_Y, outs)
+        self._queue: queue.SimpleQueue = queue.SimpleQueue()
+        self._errors: list[BaseException] = []
+        self._thread = threading.Thread(target=self._run, name="flexmodal-samples", daemon=True)
+
+    def __enter__(self) -> _ChunkSampler:
+        self._thread.start()
+        return self
+
+    def submit(self, a: int, b: int) -> None:
+        """Evaluate rows a..b-1 (finished) in the thread."""
+        if b > a:
+            self._queue.put((a, b))
+
+    def _run(self) -> None:
+        iv, fv, out_t, out_Y, outs = self._args
+        w, count = work_arrays(iv), np.zeros(4, dtype=np.int64)
+        while (job := self._queue.get()) is not None:
+            a, b = job
+            if self._errors:
+                continue
+            try:
+                _sample_signals(out_t[a:b], out_Y[a:b], iv, fv, w, count, *(o[a:b] for o in outs))
+            except BaseException as exc:  # re-raised in the caller's thread
+                self._errors.append(exc)
+
+    def __exit__(self, *exc_info) -> None:
+        self._queue.put(None)
+        self._thread.join()
+        if self._errors and exc_info[0] is None:
+            raise self._errors[0]
 
 
 def _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d) -> None:
@@ -236,69 +313,77 @@ def _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d) -> None:
         sample_signals(out_t[:n], out_Y[:n], iv, fv, s_meas, s_sv, s_u, s_dh, s_d)
 
 
-@_jit
+@numba.njit(cache=True, error_model="numpy", nogil=True)
 def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff,
-            fail_y, w):
+            fail_y, w, y, f, fs, n_stop):
     """Integrate the closed loop of the packed model (``iv``, ``fv``: :func:`flexmodal.fast.model.pack`)
-    with DOP853 from 0 to ``t_final``, sampling at ``t_eval``.
+    with DOP853 from 0 to ``t_final``, sampling at ``t_eval``; resumable.
 
-    ``out_t``/``out_Y`` receive the samples (the first is t = 0); ``st`` (int64, 4) returns
-    [samples, status, barrier index, nfev]; ``ff`` (float, 2) [barrier time, failure time];
-    ``fail_y`` the state of a non-finite evaluation; ``w`` the work array
-    (:func:`flexmodal.fast.kernels.work_arrays`).
+    ``out_t``/``out_Y`` receive the samples (the first is t = 0); ``st`` (int64, :data:`ST_SIZE`)
+    returns [samples, status, barrier index, nfev, next t_eval index, run state]; ``ff`` (float, 2)
+    [barrier time, failure time]; ``fail_y`` the state of a non-finite evaluation; ``w`` the work
+    array (:func:`flexmodal.fast.kernels.work_arrays`).  The stepper's state lives in ``y``, ``f``
+    (the state and its derivative) and ``fs`` (t, |h|): after the first step that brings the sample
+    count to ``n_stop`` or more it returns, and a call with the same arrays continues.  Run state
+    ``st[STARTED]``: 0 start afresh, 1 running (continue), :data:`DONE` ended.
     """
     n = y0.size
     g = np.empty(3)
     tmp = np.empty(n)
     ns_ = A.shape[0]
     K = np.empty((16, n))
-    y = np.empty(n)
-    copy(y0, y)
     ynew = np.empty(n)
     ytmp = np.empty(n)
     scale = np.empty(n)
     e5 = np.empty(n)
     e3 = np.empty(n)
     F = np.empty((7, n))
-    f = np.empty(n)
     acc = np.empty(n)
     y_old = np.empty(n)
-    st[0] = 1
-    st[1] = OK
-    st[3] = 0
-    out_t[0] = 0.0
-    copy(y0, out_Y[0])
-    k = 1 if t_eval.size > 0 and t_eval[0] <= 0.0 else 0
     rtol = max(rtol, 100 * _EPS)
-    t = 0.0
-    # first evaluation and the initial step (scipy's select_initial_step, order 7)
-    if not evaluate(t, y, iv, fv, w, f, st, fail_y, ff):
-        st[1] = NON_FINITE_AT_START
-        return
-    for j in range(n):
-        scale[j] = atol + abs(y[j]) * rtol
-    for j in range(n):
-        tmp[j] = y[j] / scale[j]
-    d0 = _rms(tmp)
-    for j in range(n):
-        tmp[j] = f[j] / scale[j]
-    d1 = _rms(tmp)
-    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
-    h0 = min(h0, t_final)
-    for j in range(n):
-        ytmp[j] = y[j] + h0 * f[j]
-    if not evaluate(t + h0, ytmp, iv, fv, w, ynew, st, fail_y, ff):
-        st[1] = NON_FINITE_AT_START
-        return
-    for j in range(n):
-        tmp[j] = (ynew[j] - f[j]) / scale[j]
-    d2 = _rms(tmp) / h0
-    if d1 <= 1e-15 and d2 <= 1e-15:
-        h1 = max(1e-6, h0 * 1e-3)
-    else:
-        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
-    h_abs = min(100 * h0, h1, t_final)
     exponent = -1.0 / 8.0
+    t = fs[0]
+    h_abs = fs[1]
+    k = st[4]
+    if st[STARTED] == 0:
+        copy(y0, y)
+        st[0] = 1
+        st[1] = OK
+        st[3] = 0
+        out_t[0] = 0.0
+        copy(y0, out_Y[0])
+        k = 1 if t_eval.size > 0 and t_eval[0] <= 0.0 else 0
+        t = 0.0
+        # first evaluation and the initial step (scipy's select_initial_step, order 7)
+        if not evaluate(t, y, iv, fv, w, f, st, fail_y, ff):
+            st[1] = NON_FINITE_AT_START
+            st[STARTED] = DONE
+            return
+        for j in range(n):
+            scale[j] = atol + abs(y[j]) * rtol
+        for j in range(n):
+            tmp[j] = y[j] / scale[j]
+        d0 = _rms(tmp)
+        for j in range(n):
+            tmp[j] = f[j] / scale[j]
+        d1 = _rms(tmp)
+        h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+        h0 = min(h0, t_final)
+        for j in range(n):
+            ytmp[j] = y[j] + h0 * f[j]
+        if not evaluate(t + h0, ytmp, iv, fv, w, ynew, st, fail_y, ff):
+            st[1] = NON_FINITE_AT_START
+            st[STARTED] = DONE
+            return
+        for j in range(n):
+            tmp[j] = (ynew[j] - f[j]) / scale[j]
+        d2 = _rms(tmp) / h0
+        if d1 <= 1e-15 and d2 <= 1e-15:
+            h1 = max(1e-6, h0 * 1e-3)
+        else:
+            h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+        h_abs = min(100 * h0, h1, t_final)
+        st[STARTED] = 1
     running = True
     while running:
         if t == t_final:
@@ -312,6 +397,7 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
             if h_abs < min_step:
                 st[1] = FAILED
                 ff[1] = t
+                st[STARTED] = DONE
                 return
             t_new = t + h_abs
             if t_new - t_final > 0:
@@ -325,12 +411,14 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
                     ytmp[j] = y[j] + acc[j] * h
                 if not evaluate(t + C[s] * h, ytmp, iv, fv, w, K[s], st, fail_y, ff):
                     st[1] = NON_FINITE
+                    st[STARTED] = DONE
                     return
             _combine(K, B, ns_, acc)
             for j in range(n):
                 ynew[j] = y[j] + h * acc[j]
             if not evaluate(t + h, ynew, iv, fv, w, K[ns_], st, fail_y, ff):
                 st[1] = NON_FINITE
+                st[STARTED] = DONE
                 return
             _combine(K, E5, ns_ + 1, e5)
             _combine(K, E3, ns_ + 1, e3)
@@ -375,6 +463,7 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
                 ytmp[j] = y_old[j] + acc[j] * h
             if not evaluate(t_old + CX[s - ns_ - 1] * h, ytmp, iv, fv, w, K[s], st, fail_y, ff):
                 st[1] = NON_FINITE
+                st[STARTED] = DONE
                 return
         for j in range(n):
             dy = y[j] - y_old[j]
@@ -388,7 +477,14 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
         kind = runtime_int(iv, 0)  # DOP853's dense output (one compiled monitor chain for both methods)
         k = _after_step(kind, t_old, t, F, y_old, h, y, iv, fv, w, g, tmp, t_eval, k, out_t, out_Y, st, ff)
         if st[1] == BARRIER:
+            st[STARTED] = DONE
             return
+        if running and st[0] >= n_stop:  # a chunk done: keep the state, continue on the next call
+            fs[0] = t
+            fs[1] = h_abs
+            st[4] = k
+            return
+    st[STARTED] = DONE
 
 
 def rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y, s_meas, s_sv, s_u, s_dh, s_d) -> None:
