@@ -45,6 +45,7 @@ import numpy as np
 from . import _cache
 from . import _generated_paper as gen
 from .blas import gemm_acc, gemv_rows
+from .borrow import borrowed
 from .model import (
     DIST_CALLBACK,
     DIST_CONSTANT,
@@ -418,7 +419,11 @@ def sample_signals(t: np.ndarray, Y: np.ndarray, iv: np.ndarray, fv: np.ndarray,
 
 @numba.njit(cache=True, error_model="numpy", nogil=True)
 def _sample_signals(t, Y, iv, fv, w, count, meas, sv, u, dh, d):
-    """:func:`sample_signals` with its work array ``w`` and counter ``count`` (int64, 4) given."""
+    """:func:`sample_signals` with its work array ``w`` and counter ``count`` (int64, 4) given (the
+    arguments :func:`~flexmodal.fast.borrow.borrowed`: the caller holds them)."""
+    t, Y, iv, fv = borrowed(t), borrowed(Y), borrowed(iv), borrowed(fv)
+    w, count = borrowed(w), borrowed(count)
+    meas, sv, u, dh, d = borrowed(meas), borrowed(sv), borrowed(u), borrowed(dh), borrowed(d)
     W = _work(w, iv)
     out = np.empty(0)
     fail_t = np.empty(2)  # unused: with an empty ``out`` an evaluation cannot fail

@@ -26,6 +26,7 @@ import numba
 import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
+from .borrow import borrowed
 from .kernels import _sample_signals, copy, evaluate, margins, runtime_int, sample_signals, work_arrays
 from .model import DIST_CALLBACK, IV_DIST
 from .threads import sample_threads
@@ -245,19 +246,19 @@ def dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, 
     (the same steps; each sample is evaluated alone).
     """
     n = y0.size
-    y, f, fs = np.empty(n), np.empty(n), np.zeros(2)
+    y, f, fs, K, F = np.empty(n), np.empty(n), np.zeros(2), np.empty((16, n)), np.empty((7, n))
     w = work_arrays(iv)
     st[STARTED] = 0
     if sample_threads() < 2 or iv[IV_DIST] == DIST_CALLBACK or t_eval.size < 2 * SAMPLE_CHUNK:
         _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff,
-                fail_y, w, y, f, fs, out_t.size + 1)
+                fail_y, w, y, f, fs, K, F, out_t.size + 1)
         _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d)
         return
     with _ChunkSampler(iv, fv, out_t, out_Y, (s_meas, s_sv, s_u, s_dh, s_d)) as sampler:
         done = 0
         while st[STARTED] != DONE:
             _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff,
-                    fail_y, w, y, f, fs, done + SAMPLE_CHUNK)
+                    fail_y, w, y, f, fs, K, F, done + SAMPLE_CHUNK)
             if st[1] == NON_FINITE_AT_START:
                 break
             sampler.submit(done, int(st[0]))
@@ -315,7 +316,7 @@ def _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d) -> None:
 
 @numba.njit(cache=True, error_model="numpy", nogil=True)
 def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff,
-            fail_y, w, y, f, fs, n_stop):
+            fail_y, w, y, f, fs, K, F, n_stop):
     """Integrate the closed loop of the packed model (``iv``, ``fv``: :func:`flexmodal.fast.model.pack`)
     with DOP853 from 0 to ``t_final``, sampling at ``t_eval``; resumable.
 
@@ -325,19 +326,26 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
     array (:func:`flexmodal.fast.kernels.work_arrays`).  The stepper's state lives in ``y``, ``f``
     (the state and its derivative) and ``fs`` (t, |h|): after the first step that brings the sample
     count to ``n_stop`` or more it returns, and a call with the same arrays continues.  Run state
-    ``st[STARTED]``: 0 start afresh, 1 running (continue), :data:`DONE` ended.
+    ``st[STARTED]``: 0 start afresh, 1 running (continue), :data:`DONE` ended.  ``K`` (16, n) and
+    ``F`` (7, n) are scratch (the stages, the dense output's coefficients).
+
+    The arguments are used :func:`~flexmodal.fast.borrow.borrowed` (views of them take no reference
+    count; the caller holds them for the call).
     """
+    iv, fv, y0, t_eval = borrowed(iv), borrowed(fv), borrowed(y0), borrowed(t_eval)
+    A, B, C, E3, E5, D = borrowed(A), borrowed(B), borrowed(C), borrowed(E3), borrowed(E5), borrowed(D)
+    AX, CX, out_t, out_Y = borrowed(AX), borrowed(CX), borrowed(out_t), borrowed(out_Y)
+    st, ff, fail_y, w = borrowed(st), borrowed(ff), borrowed(fail_y), borrowed(w)
+    y, f, fs, K, F = borrowed(y), borrowed(f), borrowed(fs), borrowed(K), borrowed(F)
     n = y0.size
     g = np.empty(3)
     tmp = np.empty(n)
     ns_ = A.shape[0]
-    K = np.empty((16, n))
     ynew = np.empty(n)
     ytmp = np.empty(n)
     scale = np.empty(n)
     e5 = np.empty(n)
     e3 = np.empty(n)
-    F = np.empty((7, n))
     acc = np.empty(n)
     y_old = np.empty(n)
     rtol = max(rtol, 100 * _EPS)
