@@ -182,7 +182,8 @@ def _outcome(loop: ClosedLoop, st, ff, fail_y, out_t, out_Y) -> IntegrationOutco
         status, message = "non_finite", _nonfinite_message(loop, float(ff[1]), fail_y)
     elif code == stepper.FAILED:
         status, message = "non_finite", f"integrator failed at t = {ff[1]:.6g} s"
-    return IntegrationOutcome(out_t[:n].copy(), out_Y[:n].copy(), status, event, message, nfev)
+    # views of the run's own sample arrays (allocated per run, two rows longer): no 2 x 3.7 MB copy at N = 32
+    return IntegrationOutcome(out_t[:n], out_Y[:n], status, event, message, nfev)
 
 
 def _deflection_max(loop: ClosedLoop, model, meas: np.ndarray) -> np.ndarray | None:
