@@ -1,7 +1,7 @@
-"""The vectorised sine of the fast path (:mod:`flexmodal.fast.vmath`) against libm.
+"""The vectorised log and sine of the fast path (:mod:`flexmodal.fast.vmath`) against libm.
 
-The reference is glibc's ``math.sin`` (correctly rounded in almost all cases), the function the
-compiled disturbance called before; the bound is in ulp of the reference.
+The reference is glibc's ``math.log``/``math.sin`` (correctly rounded in almost all cases), the
+functions the compiled laws called before; the bound is in ulp of the reference.
 """
 
 from __future__ import annotations
@@ -17,6 +17,13 @@ from flexmodal.fast import vmath  # noqa: E402
 
 
 @numba.njit
+def _vlog(x):
+    out = np.empty_like(x)
+    vmath.vlog(x, out, np.empty_like(x))
+    return out
+
+
+@numba.njit
 def _vsin(x, in_place):
     if in_place:
         y = x.copy()
@@ -29,6 +36,30 @@ def _vsin(x, in_place):
 
 def _ulp(got, ref):
     return np.abs(got - ref) / np.spacing(np.abs(ref))
+
+
+def test_vector_log_is_within_one_ulp_of_libm():
+    rng = np.random.default_rng(5)
+    # the barrier logs' range (>= ln 2 arguments near 2 and growing towards a bound) and all of double
+    x = np.concatenate([2 + rng.exponential(0.01, 200_000), 2 + 10 ** rng.uniform(-12, 12, 200_000),
+                        rng.uniform(0.5, 2.0, 200_000), 10 ** rng.uniform(-307, 308, 400_000),
+                        np.nextafter(np.sqrt(2.0) / 2, [0, 1]), np.nextafter(np.sqrt(2.0), [0, 3]),
+                        [1.0, 2.0]])
+    ref = np.array([math.log(v) for v in x])
+    got = _vlog(x)
+    nz = ref != 0
+    assert _ulp(got[nz], ref[nz]).max() <= 1.0
+    assert np.all(got[~nz] == 0.0) and got[-2] == 0.0  # log 1 exactly
+    assert abs(got[-1] - math.log(2.0)) <= np.spacing(math.log(2.0))
+
+
+def test_vector_log_leaves_the_special_arguments_to_libm():
+    x = np.array([0.0, -0.0, -1.0, np.inf, -np.inf, np.nan, 5e-324, 1e-310, 3.0])
+    got = _vlog(x)
+    assert got[0] == -np.inf and got[1] == -np.inf and np.isnan(got[2]) and got[3] == np.inf
+    assert np.isnan(got[4]) and np.isnan(got[5])
+    assert got[6] == math.log(5e-324) and got[7] == math.log(1e-310)  # subnormals: libm itself
+    assert abs(got[8] - math.log(3.0)) <= np.spacing(math.log(3.0))
 
 
 @pytest.mark.parametrize("in_place", [False, True])

@@ -10,7 +10,7 @@ that this file equals a fresh generation.
 
 import math
 
-__all__ = ('u0', 'uL', 'u', 'phi0_dot', 'phiL_dot', 'phi_dot', 'd0_hat', 'dL_hat', 'd_hat', 'theta_dd_hat', 'paper_d0', 'paper_dL', 'paper_d', 'paper_d_sin_arg', 'paper_d_from_sin')
+__all__ = ('u0', 'uL', 'u', 'phi0_dot', 'phiL_dot', 'phi_dot', 'd0_hat', 'dL_hat', 'd_hat', 'theta_dd_hat', 'paper_d0', 'paper_dL', 'paper_d', 'u_log_arg', 'u_from_log', 'paper_d_sin_arg', 'paper_d_from_sin')
 
 
 def u0(theta, theta_dot, w_xx0, d0_hat, theta_d, I_h, EI, mu1, mu2, B1):
@@ -97,6 +97,21 @@ def paper_dL(t):
 def paper_d(x, t):
     """The disturbance ``paper_d`` (SI units)."""
     return 0.02*math.sin((0.5)*math.pi*t*x)
+
+
+def u_log_arg(x, w, w_t, w_xxxx, theta_dd, d_hat, rho, EI, mu5, mu6, B3):
+    """The argument of the one ``log`` in ``u`` (SI units)."""
+    c0 = B3*B3
+    return 2.0*c0/(c0 - w*w)
+
+
+def u_from_log(x, w, w_t, w_xxxx, theta_dd, d_hat, rho, EI, mu5, mu6, B3, log_value):
+    """``u`` given ``log`` of that argument (SI units)."""
+    c0 = rho*w_t
+    c1 = w + w_t
+    c2 = w*w
+    c3 = 1.0/(B3*B3 - c2)
+    return EI*w_xxxx - c0 - c1*log_value*mu6 - c1*mu5 - d_hat + rho*theta_dd*x - w - (c0*c1*c3*w + c2*c3*((0.5)*w + (0.5)*w_t) + w)/log_value
 
 
 def paper_d_sin_arg(x, t):

@@ -79,9 +79,7 @@ def disturbance_expressions() -> dict[str, tuple[tuple[sp.Symbol, ...], sp.Expr]
 #: The per-node functions the kernels evaluate in stages, and the function taken out of each:
 #: ``<name>_<f>_arg`` gives the argument of its one call of ``f``, ``<name>_from_<f>`` the value given
 #: ``f`` of it, so that the kernels apply ``f`` to all nodes at once (:mod:`flexmodal.fast.vmath`).
-#: (u's barrier log in stages too was 0.3 us faster an evaluation at N = 32 but cost ~0.5 s of the
-#: first process's compile time, which has a 10 s budget: left as one loop.)
-STAGED = (("paper_d", "sin"),)
+STAGED = (("u", "log"), ("paper_d", "sin"))
 
 
 def staged_expressions(exprs: dict[str, tuple[tuple[sp.Symbol, ...], sp.Expr]]

@@ -64,7 +64,7 @@ from .model import (
     PAR,
 )
 from .threads import SAMPLES_PER_THREAD, sample_threads
-from .vmath import vsin
+from .vmath import vlog, vsin
 
 __all__ = ["zero", "copy", "runtime_int", "csr_matvec", "sensors", "work_arrays", "work_parts",
            "evaluate", "closed_loop_rhs", "margins", "all_finite", "sample_signals", "set_callback",
@@ -87,7 +87,8 @@ d_hat = _inline(gen.d_hat)
 theta_dd_hat = _inline(gen.theta_dd_hat)
 paper_d0 = _inline(gen.paper_d0)
 paper_dL = _inline(gen.paper_dL)
-u_law = _inline(gen.u)
+u_log_arg = _inline(gen.u_log_arg)
+u_from_log = _inline(gen.u_from_log)
 paper_d_sin_arg = _inline(gen.paper_d_sin_arg)
 paper_d_from_sin = _inline(gen.paper_d_from_sin)
 
@@ -96,7 +97,7 @@ paper_d_from_sin = _inline(gen.paper_d_from_sin)
 
 
 _CALLBACK: list = [None]
-#: Size of the work array beyond 8 nq + 3 n_f + ns entries (``_work``): 6 sensor rows, 2 point
+#: Size of the work array beyond 9 nq + 3 n_f + ns entries (``_work``): 6 sensor rows, 2 point
 #: forces, 7 scalars.
 WORK_SIZE_FIXED = 6 + 2 + 7
 
@@ -219,13 +220,13 @@ def work_arrays(iv: np.ndarray) -> np.ndarray:
 
     Allocated in numpy and passed to the compiled steppers: compiled, the allocation was a function
     of its own (~600 lines of machine code) generated again in each stepper that called it."""
-    return np.zeros(WORK_SIZE_FIXED + 8 * int(iv[IV_NQ]) + 3 * int(iv[IV_FIELD]) + int(iv[IV_NS]))
+    return np.zeros(WORK_SIZE_FIXED + 9 * int(iv[IV_NQ]) + 3 * int(iv[IV_FIELD]) + int(iv[IV_NS]))
 
 
 @_inline
 def _work_sizes(nq, nf, ns):
     """Sizes of the work array's parts in order (see :func:`_work`); the 7 scalars end it."""
-    return 6 + 3 * nq, 2 + nq, nq, nq, nq, nq, 3 * nf, ns
+    return 6 + 3 * nq, 2 + nq, nq, nq, nq, 2 * nq, 3 * nf, ns
 
 
 @_inline
@@ -234,7 +235,8 @@ def _work(w, iv):
 
     After an evaluation they hold its signals: the sensor rows, the total forces, u(x),
     d_hat(x), d(x) and the scalars (u0, uL, d0, dL, d0_hat, dL_hat, theta_ddot; the last entry of the
-    array).  Scratch: the sines' arguments of the paper's d(x, t) (nq), the field block's mode
+    array).  Scratch: the arguments of the paper's d(x, t)'s sines, then of u's barrier logarithms,
+    and :func:`~flexmodal.fast.vmath.vlog`'s reduced arguments (2 nq), the field block's mode
     coordinates (3 n_f, :func:`sensors`) and the plant product of an evaluation without ``out`` (ns).
     """
     s0, s1, s2, s3, s4, s5, s6, s7 = _work_sizes(iv[IV_NQ], iv[IV_FIELD], iv[IV_NS])
@@ -285,7 +287,7 @@ def evaluate(t, Y, iv, fv, w, out, st, fail_y, ff):
     eL = dL_hat(Y[ns + 1], theta_dot, wtL, L, m, p[K2])
     for i in range(nq):
         dh[i] = d_hat(Y[ns + 2 + i], xs[i], theta_dot, meas[iwt + i], rho, p[K3])
-    d0, dL = _disturbances(t, iv[IV_DIST], xs, p, dd, scratch)
+    d0, dL = _disturbances(t, iv[IV_DIST], xs, p, dd, scratch[:nq])
     u0 = u0_law(theta, theta_dot, wxx0, e0, p[THD], Ih, EIv, p[MU1], p[MU2], p[B1])
     if estimate:
         a = theta_dd_hat(wxx0, u0, e0, EIv, Ih)
@@ -294,9 +296,16 @@ def evaluate(t, Y, iv, fv, w, out, st, fail_y, ff):
     uL = uL_law(wL, wtL, wxxxL, a, eL, m, L, EIv, p[MU3], p[MU4], p[B2])
     f[0] = u0 + d0
     f[1] = uL + dL
-    for i in range(nq):  # one loop for the law and the total force (a loop less to compile)
-        ui = u_law(xs[i], meas[iw + i], meas[iwt + i], meas[iw4 + i], a, dh[i], rho, EIv, p[MU5], p[MU6],
-                   B3s[i])
+    # u(x) in stages around one vector logarithm (flexmodal.fast.vmath): the barrier terms' arguments,
+    # their logarithms into uf, then the law from them and the total force
+    la, lscr = scratch[:nq], scratch[nq:]
+    for i in range(nq):
+        la[i] = u_log_arg(xs[i], meas[iw + i], meas[iwt + i], meas[iw4 + i], a, dh[i], rho, EIv, p[MU5],
+                          p[MU6], B3s[i])
+    vlog(la, uf, lscr)
+    for i in range(nq):
+        ui = u_from_log(xs[i], meas[iw + i], meas[iwt + i], meas[iw4 + i], a, dh[i], rho, EIv, p[MU5],
+                        p[MU6], B3s[i], uf[i])
         uf[i] = ui
         f[2 + i] = ui + dd[i]
     if full or not estimate:  # the plant product (without out: for theta'' alone, into scratch)
