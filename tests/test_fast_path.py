@@ -426,10 +426,11 @@ def test_divergence_guard_reads_the_samplers_deflections(name):
 
 
 def test_samples_in_two_threads_are_the_samples_in_one():
-    """The sampler's halves in two threads (flexmodal.fast.threads) give the values of one thread,
+    """The sampler's halves in two threads (flexmodal.threads) give the values of one thread,
     bit for bit (each sample is evaluated alone, each half with its own work array)."""
     from flexmodal.fast.api import _sample_arrays
-    from flexmodal.fast.threads import SAMPLES_PER_THREAD, sample_threads
+    from flexmodal.fast.kernels import SAMPLES_PER_THREAD
+    from flexmodal.threads import helper_threads as sample_threads
 
     sc = paper_scenario(**SCENARIOS["modal-true"])
     loop = ClosedLoop(build_plant(sc), sc)
@@ -450,7 +451,7 @@ def test_samples_in_two_threads_are_the_samples_in_one():
     for a, b in zip(*got, strict=True):
         np.testing.assert_array_equal(a, b)
     for bad in (0, 3, 1.5, True):
-        with pytest.raises(ValueError, match="sample threads must be 1 or 2"):
+        with pytest.raises(ValueError, match="helper threads must be 1 or 2"):
             sample_threads(bad)
 
 
@@ -462,7 +463,7 @@ def test_chunked_integration_is_the_integration_in_one_call(case, monkeypatch):
     barrier stops it inside a chunk (chunks of 2 samples here: the B2 = 2e-4 m stop at 0.05 s is in
     the third; the default chunk, 128, runs in the 5 s case)."""
     from flexmodal.fast import stepper
-    from flexmodal.fast.threads import sample_threads
+    from flexmodal.threads import helper_threads as sample_threads
 
     sc = paper_scenario(n_modes=6, t_final=5.0 if case == "full" else 1.0, solver=DOP)
     if case == "barrier":

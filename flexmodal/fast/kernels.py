@@ -37,11 +37,11 @@ the choices are measured ones (``flexmodal bench --case compile-first``, numba's
 from __future__ import annotations
 
 import math
-import threading
 
 import numba
 import numpy as np
 
+from ..threads import helper_threads, in_two
 from . import _cache
 from . import _generated_paper as gen
 from .blas import gemm_acc, gemv_rows
@@ -63,11 +63,11 @@ from .model import (
     OP_SWEEP,
     PAR,
 )
-from .threads import SAMPLES_PER_THREAD, sample_threads
 from .vmath import vlog, vsin
 
 __all__ = ["zero", "copy", "runtime_int", "csr_matvec", "sensors", "work_arrays", "work_parts",
-           "evaluate", "closed_loop_rhs", "margins", "all_finite", "sample_signals", "set_callback",
+           "evaluate", "closed_loop_rhs", "margins", "all_finite", "sample_signals", "SAMPLES_PER_THREAD",
+           "set_callback",
            "WORK_SIZE_FIXED"]
 
 _cache.ensure_fresh()
@@ -392,36 +392,28 @@ def sample_signals(t: np.ndarray, Y: np.ndarray, iv: np.ndarray, fv: np.ndarray,
     counter are allocated here, in numpy: an int64 ``np.zeros`` inside a kernel compiles an
     implementation of its own.
 
-    The samples are independent: with :func:`flexmodal.fast.threads.sample_threads` > 1 and at
-    least :data:`~flexmodal.fast.threads.SAMPLES_PER_THREAD` samples a thread, the later half runs
-    in a second thread (the compiled sampler releases the GIL), each half with its own work array,
-    so the values are the same.
+    The samples are independent: with :func:`flexmodal.threads.helper_threads` > 1 and at least
+    :data:`SAMPLES_PER_THREAD` samples a thread, the later half runs in a second thread (the
+    compiled sampler releases the GIL), each half with its own work array, so the values are the
+    same.
     """
     n = t.size
-    k = min(sample_threads(), n // SAMPLES_PER_THREAD)
-    if k < 2 or iv[IV_DIST] == DIST_CALLBACK:  # a Python callback holds the GIL anyway
+    if helper_threads() < 2 or n < 2 * SAMPLES_PER_THREAD or iv[IV_DIST] == DIST_CALLBACK:
+        # (a Python callback holds the GIL anyway)
         _sample_signals(t, Y, iv, fv, work_arrays(iv), np.zeros(4, dtype=np.int64), meas, sv, u, dh, d)
         return
     h = n // 2
-    errors: list[BaseException] = []
 
-    def later() -> None:
-        try:
-            _sample_signals(t[h:], Y[h:], iv, fv, work_arrays(iv), np.zeros(4, dtype=np.int64), meas[h:],
-                            sv[h:], u[h:], dh[h:], d[h:])
-        except BaseException as exc:  # re-raised in the caller's thread
-            errors.append(exc)
+    def part(a: int, b: int) -> None:
+        _sample_signals(t[a:b], Y[a:b], iv, fv, work_arrays(iv), np.zeros(4, dtype=np.int64), meas[a:b],
+                        sv[a:b], u[a:b], dh[a:b], d[a:b])
 
-    # a thread per call, not a pool: a pool made before a sweep forks its workers would be dead there
-    worker = threading.Thread(target=later, name="flexmodal-samples", daemon=True)
-    worker.start()
-    try:
-        _sample_signals(t[:h], Y[:h], iv, fv, work_arrays(iv), np.zeros(4, dtype=np.int64), meas[:h], sv[:h],
-                        u[:h], dh[:h], d[:h])
-    finally:
-        worker.join()
-    if errors:
-        raise errors[0]
+    in_two(lambda: part(0, h), lambda: part(h, n))
+
+
+#: Samples a thread of :func:`sample_signals` takes at least (fewer: one thread).  Starting and
+#: joining a thread costs ~0.1 ms, the time of ~20 samples at N = 8.
+SAMPLES_PER_THREAD = 200
 
 
 

@@ -26,10 +26,10 @@ import numba
 import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
+from ..threads import helper_threads
 from .borrow import borrowed
 from .kernels import _sample_signals, copy, evaluate, margins, runtime_int, sample_signals, work_arrays
 from .model import DIST_CALLBACK, IV_DIST
-from .threads import sample_threads
 
 __all__ = ["dop853", "rk4", "DOP853_TABLES", "OK", "BARRIER", "NON_FINITE", "FAILED",
            "NON_FINITE_AT_START", "ST_SIZE", "STARTED", "DONE", "SAMPLE_CHUNK"]
@@ -238,7 +238,7 @@ def dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, 
     serves both methods (inlined into each stepper instead, the first process compiled ~0.5-1 s
     longer).
 
-    With a second thread for the sampler (:func:`flexmodal.fast.threads.sample_threads`) and at least
+    With a second thread for the sampler (:func:`flexmodal.threads.helper_threads`) and at least
     two chunks of samples, the integration runs in chunks of :data:`SAMPLE_CHUNK` samples (the
     stepper keeps its state between calls) and each finished chunk's samples are evaluated in the
     second thread while the next chunk integrates (both release the GIL): the samples' laws, ~15 %
@@ -249,7 +249,7 @@ def dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, 
     y, f, fs, K, F = np.empty(n), np.empty(n), np.zeros(2), np.empty((16, n)), np.empty((7, n))
     w = work_arrays(iv)
     st[STARTED] = 0
-    if sample_threads() < 2 or iv[IV_DIST] == DIST_CALLBACK or t_eval.size < 2 * SAMPLE_CHUNK:
+    if helper_threads() < 2 or iv[IV_DIST] == DIST_CALLBACK or t_eval.size < 2 * SAMPLE_CHUNK:
         _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff,
                 fail_y, w, y, f, fs, K, F, out_t.size + 1)
         _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d)

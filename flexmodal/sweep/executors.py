@@ -215,15 +215,15 @@ class ProcessPool:
 
 
 def _init_local_worker() -> None:
-    """In a local worker process: one BLAS thread, the compiled sampler in one thread
-    (:func:`flexmodal.fast.threads.sample_threads`; the workers fill the cores), and freed memory
-    kept for the next run."""
+    """In a local worker process: one BLAS thread, no helper thread for a run's independent work
+    (:func:`flexmodal.threads.helper_threads`; the workers fill the cores), and freed memory kept for
+    the next run."""
     from ..blas_threads import limit_blas_threads
-    from ..fast.threads import sample_threads
     from ..heap import keep_freed_memory
+    from ..threads import helper_threads
 
     limit_blas_threads(1)
-    sample_threads(1)
+    helper_threads(1)
     keep_freed_memory()
 
 

@@ -1,0 +1,74 @@
+"""The second thread a run may use, and running two halves of independent work in two threads.
+
+Parts of a run are independent evaluations over its samples: the compiled sampler's law evaluations
+(:mod:`flexmodal.fast`, ~9 ms of a 70 ms paper run at N = 32) and the Lyapunov channels'
+elementwise terms (:func:`flexmodal.lyapunov.channel_V`).  Both release the GIL (compiled code,
+numpy's loops), so a second thread halves them on a machine with a second core.  A sweep worker
+runs one run per core already: there the second thread would only compete, so the workers set one
+(:func:`flexmodal.sweep.executors` at their start).
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+from collections.abc import Callable
+
+__all__ = ["helper_threads", "in_two"]
+
+_THREADS: list[int] = []
+
+
+def _cpus() -> int:
+    """CPUs this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
+def helper_threads(n: int | None = None) -> int:
+    """Threads a run may use for its independent work (no unit).
+
+    Parameters
+    ----------
+    n : int, optional
+        Set it for this process: 1 (the calling thread only) or 2.  None: read it (default 2 if the
+        process may run on two CPUs or more, else 1).
+
+    Returns
+    -------
+    int
+        The setting now in force.
+    """
+    if n is not None:
+        if isinstance(n, bool) or not isinstance(n, int) or n not in (1, 2):
+            raise ValueError(f"helper threads must be 1 or 2, got {n!r}")
+        _THREADS[:] = [n]
+    if not _THREADS:
+        _THREADS.append(2 if _cpus() >= 2 else 1)
+    return _THREADS[0]
+
+
+def in_two(first: Callable[[], object], second: Callable[[], object]) -> None:
+    """``second()`` in a new thread while ``first()`` runs in this one; returns when both have, and
+    re-raises the second's exception here (the first's propagates as usual, after the join).
+
+    A thread per call, not a pool: a pool made before a sweep forks its workers would be dead there.
+    """
+    errors: list[BaseException] = []
+
+    def run() -> None:
+        try:
+            second()
+        except BaseException as exc:  # re-raised in the caller's thread
+            errors.append(exc)
+
+    worker = threading.Thread(target=run, name="flexmodal-helper", daemon=True)
+    worker.start()
+    try:
+        first()
+    finally:
+        worker.join()
+    if errors:
+        raise errors[0]
