@@ -14,6 +14,7 @@ apply it to their arguments (the caller holds them), never to an array they allo
 
 from __future__ import annotations
 
+import numba
 from numba.extending import intrinsic
 from numba.np.arrayobj import populate_array
 
@@ -21,8 +22,8 @@ __all__ = ["borrowed"]
 
 
 @intrinsic
-def borrowed(typingctx, arr):
-    """``arr`` (same type, data, shape and strides) without its reference count; see the module."""
+def _borrowed(typingctx, arr):
+    """:func:`borrowed` as an LLVM-level intrinsic."""
     sig = arr(arr)
 
     def codegen(context, builder, signature, args):
@@ -34,3 +35,10 @@ def borrowed(typingctx, arr):
         return out._getvalue()
 
     return sig, codegen
+
+
+@numba.njit(cache=True, inline="always")
+def borrowed(arr):
+    """``arr`` (same type, data, shape and strides) without its reference count (see the module:
+    only for an array the caller keeps alive for the whole call)."""
+    return _borrowed(arr)
