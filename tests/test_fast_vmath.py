@@ -19,7 +19,7 @@ from flexmodal.fast import vmath  # noqa: E402
 @numba.njit
 def _vlog(x):
     out = np.empty_like(x)
-    vmath.vlog(x, out, np.empty_like(x))
+    vmath.vlog(x, out)
     return out
 
 

@@ -14,7 +14,6 @@ apply it to their arguments (the caller holds them), never to an array they allo
 
 from __future__ import annotations
 
-import numba
 from numba.extending import intrinsic
 from numba.np.arrayobj import populate_array
 
@@ -22,8 +21,7 @@ __all__ = ["borrowed"]
 
 
 @intrinsic
-def _borrowed(typingctx, arr):
-    """:func:`borrowed` as an LLVM-level intrinsic."""
+def borrowed(typingctx, arr):
     sig = arr(arr)
 
     def codegen(context, builder, signature, args):
@@ -37,8 +35,7 @@ def _borrowed(typingctx, arr):
     return sig, codegen
 
 
-@numba.njit(cache=True, inline="always")
-def borrowed(arr):
-    """``arr`` (same type, data, shape and strides) without its reference count (see the module:
-    only for an array the caller keeps alive for the whole call)."""
-    return _borrowed(arr)
+# numba's intrinsic object does not carry its function's docstring (an inline wrapper around it, at
+# ~17 call sites, cost ~0.5 s of first-process compile time)
+borrowed.__doc__ = """``arr`` (same type, data, shape and strides) without its reference count (see the
+module: only for an array the caller keeps alive for the whole call)."""

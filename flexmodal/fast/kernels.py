@@ -97,7 +97,7 @@ paper_d_from_sin = _inline(gen.paper_d_from_sin)
 
 
 _CALLBACK: list = [None]
-#: Size of the work array beyond 9 nq + 3 n_f + ns entries (``_work``): 6 sensor rows, 2 point
+#: Size of the work array beyond 8 nq + 3 n_f + ns entries (``_work``): 6 sensor rows, 2 point
 #: forces, 7 scalars.
 WORK_SIZE_FIXED = 6 + 2 + 7
 
@@ -220,13 +220,13 @@ def work_arrays(iv: np.ndarray) -> np.ndarray:
 
     Allocated in numpy and passed to the compiled steppers: compiled, the allocation was a function
     of its own (~600 lines of machine code) generated again in each stepper that called it."""
-    return np.zeros(WORK_SIZE_FIXED + 9 * int(iv[IV_NQ]) + 3 * int(iv[IV_FIELD]) + int(iv[IV_NS]))
+    return np.zeros(WORK_SIZE_FIXED + 8 * int(iv[IV_NQ]) + 3 * int(iv[IV_FIELD]) + int(iv[IV_NS]))
 
 
 @_inline
 def _work_sizes(nq, nf, ns):
     """Sizes of the work array's parts in order (see :func:`_work`); the 7 scalars end it."""
-    return 6 + 3 * nq, 2 + nq, nq, nq, nq, 2 * nq, 3 * nf, ns
+    return 6 + 3 * nq, 2 + nq, nq, nq, nq, nq, 3 * nf, ns
 
 
 @_inline
@@ -235,9 +235,9 @@ def _work(w, iv):
 
     After an evaluation they hold its signals: the sensor rows, the total forces, u(x),
     d_hat(x), d(x) and the scalars (u0, uL, d0, dL, d0_hat, dL_hat, theta_ddot; the last entry of the
-    array).  Scratch: the arguments of the paper's d(x, t)'s sines, then of u's barrier logarithms,
-    and :func:`~flexmodal.fast.vmath.vlog`'s reduced arguments (2 nq), the field block's mode
-    coordinates (3 n_f, :func:`sensors`) and the plant product of an evaluation without ``out`` (ns).
+    array).  Scratch: the arguments of the paper's d(x, t)'s sines, then of u's barrier logarithms
+    (nq), the field block's mode coordinates (3 n_f, :func:`sensors`) and the plant product of an
+    evaluation without ``out`` (ns).
     """
     s0, s1, s2, s3, s4, s5, s6, s7 = _work_sizes(iv[IV_NQ], iv[IV_FIELD], iv[IV_NS])
     o1 = s0
@@ -287,7 +287,7 @@ def evaluate(t, Y, iv, fv, w, out, st, fail_y, ff):
     eL = dL_hat(Y[ns + 1], theta_dot, wtL, L, m, p[K2])
     for i in range(nq):
         dh[i] = d_hat(Y[ns + 2 + i], xs[i], theta_dot, meas[iwt + i], rho, p[K3])
-    d0, dL = _disturbances(t, iv[IV_DIST], xs, p, dd, scratch[:nq])
+    d0, dL = _disturbances(t, iv[IV_DIST], xs, p, dd, scratch)
     u0 = u0_law(theta, theta_dot, wxx0, e0, p[THD], Ih, EIv, p[MU1], p[MU2], p[B1])
     if estimate:
         a = theta_dd_hat(wxx0, u0, e0, EIv, Ih)
@@ -298,11 +298,11 @@ def evaluate(t, Y, iv, fv, w, out, st, fail_y, ff):
     f[1] = uL + dL
     # u(x) in stages around one vector logarithm (flexmodal.fast.vmath): the barrier terms' arguments,
     # their logarithms into uf, then the law from them and the total force
-    la, lscr = scratch[:nq], scratch[nq:]
+    la = scratch
     for i in range(nq):
         la[i] = u_log_arg(xs[i], meas[iw + i], meas[iwt + i], meas[iw4 + i], a, dh[i], rho, EIv, p[MU5],
                           p[MU6], B3s[i])
-    vlog(la, uf, lscr)
+    vlog(la, uf)
     for i in range(nq):
         ui = u_from_log(xs[i], meas[iw + i], meas[iwt + i], meas[iw4 + i], a, dh[i], rho, EIv, p[MU5],
                         p[MU6], B3s[i], uf[i])
@@ -421,9 +421,8 @@ SAMPLES_PER_THREAD = 200
 @numba.njit(cache=True, error_model="numpy", nogil=True)
 def _sample_signals(t, Y, iv, fv, w, count, meas, sv, u, dh, d):
     """:func:`sample_signals` with its work array ``w`` and counter ``count`` (int64, 4) given (the
-    arguments :func:`~flexmodal.fast.borrow.borrowed`: the caller holds them)."""
-    t, Y, iv, fv = borrowed(t), borrowed(Y), borrowed(iv), borrowed(fv)
-    w, count = borrowed(w), borrowed(count)
+    arguments it takes views of :func:`~flexmodal.fast.borrow.borrowed`: the caller holds them)."""
+    Y, fv, w = borrowed(Y), borrowed(fv), borrowed(w)
     meas, sv, u, dh, d = borrowed(meas), borrowed(sv), borrowed(u), borrowed(dh), borrowed(d)
     W = _work(w, iv)
     out = np.empty(0)

@@ -329,14 +329,11 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
     ``st[STARTED]``: 0 start afresh, 1 running (continue), :data:`DONE` ended.  ``K`` (16, n) and
     ``F`` (7, n) are scratch (the stages, the dense output's coefficients).
 
-    The arguments are used :func:`~flexmodal.fast.borrow.borrowed` (views of them take no reference
-    count; the caller holds them for the call).
+    The arguments the loop takes views of are used :func:`~flexmodal.fast.borrow.borrowed` (the
+    views take no reference count; the caller holds the arrays for the call).
     """
-    iv, fv, y0, t_eval = borrowed(iv), borrowed(fv), borrowed(y0), borrowed(t_eval)
-    A, B, C, E3, E5, D = borrowed(A), borrowed(B), borrowed(C), borrowed(E3), borrowed(E5), borrowed(D)
-    AX, CX, out_t, out_Y = borrowed(AX), borrowed(CX), borrowed(out_t), borrowed(out_Y)
-    st, ff, fail_y, w = borrowed(st), borrowed(ff), borrowed(fail_y), borrowed(w)
-    y, f, fs, K, F = borrowed(y), borrowed(f), borrowed(fs), borrowed(K), borrowed(F)
+    fv, w, K, F, out_Y = borrowed(fv), borrowed(w), borrowed(K), borrowed(F), borrowed(out_Y)
+    A, D, AX = borrowed(A), borrowed(D), borrowed(AX)
     n = y0.size
     g = np.empty(3)
     tmp = np.empty(n)

@@ -33,6 +33,9 @@ import math
 
 import numba
 import numpy as np
+from llvmlite import ir
+from numba.core import types
+from numba.extending import intrinsic
 
 __all__ = ["vlog", "vsin", "LOG_COEFFS", "SIN_COEFFS", "COS_COEFFS", "SIN_LIMIT"]
 
@@ -64,24 +67,44 @@ _S1, _S2, _S3, _S4, _S5, _S6, _S7 = SIN_COEFFS
 _C2, _C3, _C4, _C5, _C6, _C7, _C8 = COS_COEFFS
 
 
+@intrinsic
+def _bits(typingctx, x):
+    """The bit pattern of a float64 as an int64 (an LLVM bitcast: no array view to compile)."""
+    sig = types.int64(types.float64)
+
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.IntType(64))
+
+    return sig, codegen
+
+
+@intrinsic
+def _from_bits(typingctx, b):
+    """The float64 with the bit pattern of an int64."""
+    sig = types.float64(types.int64)
+
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.DoubleType())
+
+    return sig, codegen
+
+
 @_internal
-def vlog(x, out, scratch):
-    """``out[i] = log(x[i])`` for 1-D float arrays ``x``, ``out`` (not the same memory) and a
-    float ``scratch`` of the same size (it holds the reduced arguments' bits)."""
+def vlog(x, out):
+    """``out[i] = log(x[i])`` for 1-D float arrays ``x``, ``out`` (not the same memory).
+
+    One loop over the bit patterns (:func:`_bits`; array views of them compiled ~0.5 s longer)."""
     n = x.size
-    xi = x.view(np.int64)
-    mi = scratch.view(np.int64)
     bad = 0
     for i in range(n):
-        b = xi[i]
-        mant = b & _MANT
-        mi[i] = mant | ((1022 if mant > _SQRT2_MANT else 1023) << 52)
         v = x[i]
+        b = _bits(v)
+        mant = b & _MANT
+        high = mant > _SQRT2_MANT
+        m = _from_bits(mant | ((1022 if high else 1023) << 52))
+        e = float(((b >> 52) & 0x7FF) - 1023 + (1 if high else 0))
         bad += 0 if (v >= _SMALLEST_NORMAL and v < math.inf) else 1
-    for i in range(n):
-        b = xi[i]
-        e = float(((b >> 52) & 0x7FF) - 1023 + (1 if (b & _MANT) > _SQRT2_MANT else 0))
-        f = scratch[i] - 1.0
+        f = m - 1.0
         s = f / (2.0 + f)
         z = s * s
         z2 = z * z
