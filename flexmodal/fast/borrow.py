@@ -21,7 +21,8 @@ __all__ = ["borrowed"]
 
 
 @intrinsic
-def borrowed(typingctx, arr):
+def _borrowed(typingctx, arr):
+    """:data:`borrowed` (the intrinsic's definition)."""
     sig = arr(arr)
 
     def codegen(context, builder, signature, args):
@@ -35,7 +36,7 @@ def borrowed(typingctx, arr):
     return sig, codegen
 
 
-# numba's intrinsic object does not carry its function's docstring (an inline wrapper around it, at
-# ~17 call sites, cost ~0.5 s of first-process compile time)
-borrowed.__doc__ = """``arr`` (same type, data, shape and strides) without its reference count (see the
-module: only for an array the caller keeps alive for the whole call)."""
+#: ``borrowed(arr)``: ``arr`` (same type, data, shape and strides) without its reference count (see
+#: the module: only for an array the caller keeps alive for the whole call).  A numba intrinsic, used
+#: directly (an inline wrapper with a docstring, at ~17 call sites, cost ~0.5 s of compile time).
+borrowed = _borrowed

@@ -421,7 +421,7 @@ SAMPLES_PER_THREAD = 200
 @numba.njit(cache=True, error_model="numpy", nogil=True)
 def _sample_signals(t, Y, iv, fv, w, count, meas, sv, u, dh, d):
     """:func:`sample_signals` with its work array ``w`` and counter ``count`` (int64, 4) given (the
-    arguments it takes views of :func:`~flexmodal.fast.borrow.borrowed`: the caller holds them)."""
+    arguments it takes views of :data:`~flexmodal.fast.borrow.borrowed`: the caller holds them)."""
     Y, fv, w = borrowed(Y), borrowed(fv), borrowed(w)
     meas, sv, u, dh, d = borrowed(meas), borrowed(sv), borrowed(u), borrowed(dh), borrowed(d)
     W = _work(w, iv)

@@ -329,7 +329,7 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
     ``st[STARTED]``: 0 start afresh, 1 running (continue), :data:`DONE` ended.  ``K`` (16, n) and
     ``F`` (7, n) are scratch (the stages, the dense output's coefficients).
 
-    The arguments the loop takes views of are used :func:`~flexmodal.fast.borrow.borrowed` (the
+    The arguments the loop takes views of are used :data:`~flexmodal.fast.borrow.borrowed` (the
     views take no reference count; the caller holds the arrays for the call).
     """
     fv, w, K, F, out_Y = borrowed(fv), borrowed(w), borrowed(K), borrowed(F), borrowed(out_Y)

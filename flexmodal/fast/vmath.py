@@ -93,7 +93,7 @@ def _from_bits(typingctx, b):
 def vlog(x, out):
     """``out[i] = log(x[i])`` for 1-D float arrays ``x``, ``out`` (not the same memory).
 
-    One loop over the bit patterns (:func:`_bits`; array views of them compiled ~0.5 s longer)."""
+    One loop over the bit patterns (``_bits``; array views of them compiled ~0.3 s longer)."""
     n = x.size
     bad = 0
     for i in range(n):
