@@ -194,6 +194,19 @@ def _brent(kind, a, b, D, y_old, t0, h, iv, fv, w, g, tmp, i, xtol, rtol, maxite
     return xcur
 
 
+@_inline
+def _start(y0, y, t_eval, out_t, out_Y, st):
+    """A stepper's start: ``y = y0``, the first sample (t = 0), status OK, no evaluations counted;
+    returns the index of the next output time."""
+    copy(y0, y)
+    st[0] = 1
+    st[1] = OK
+    st[3] = 0
+    out_t[0] = 0.0
+    copy(y0, out_Y[0])
+    return 1 if t_eval.size > 0 and t_eval[0] <= 0.0 else 0
+
+
 @_internal
 def _after_step(kind, t_old, t1, D, y_old, h, y1, iv, fv, w, g, tmp, t_eval, k, out_t, out_Y, st, ff):
     """Monitor, locate a crossing, sample; returns the next t_eval index (st[0] samples, st[1] status)."""
@@ -351,13 +364,7 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
     h_abs = fs[1]
     k = st[4]
     if st[STARTED] == 0:
-        copy(y0, y)
-        st[0] = 1
-        st[1] = OK
-        st[3] = 0
-        out_t[0] = 0.0
-        copy(y0, out_Y[0])
-        k = 1 if t_eval.size > 0 and t_eval[0] <= 0.0 else 0
+        k = _start(y0, y, t_eval, out_t, out_Y, st)
         t = 0.0
         # first evaluation and the initial step (scipy's select_initial_step, order 7)
         if not evaluate(t, y, iv, fv, w, f, st, fail_y, ff):
@@ -509,17 +516,11 @@ def _rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y, w):
     g = np.empty(3)
     tmp = np.empty(n)
     y = np.empty(n)
-    copy(y0, y)
     R = np.empty((5, n))
     y1 = np.empty(n)
     ytmp = np.empty(n)
     H = np.empty((4, n))
-    st[0] = 1
-    st[1] = OK
-    st[3] = 0
-    out_t[0] = 0.0
-    copy(y0, out_Y[0])
-    k = 1 if t_eval.size > 0 and t_eval[0] <= 0.0 else 0
+    k = _start(y0, y, t_eval, out_t, out_Y, st)
     t = 0.0
     h = 0.0
     step = 0
