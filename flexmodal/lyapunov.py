@@ -6,7 +6,6 @@ import numpy as np
 
 from .backends import NUMPY
 from .controllers.paper_laws import lyapunov_channel
-from .threads import helper_threads, in_two
 
 __all__ = ["channel_V", "lyapunov_parts", "decay_rate_bound", "BLOCK"]
 
@@ -21,10 +20,9 @@ def channel_V(e, e_dot, inertia: float, B) -> np.ndarray:
 
     A field (2-D ``e``, time on the first axis) larger than :data:`BLOCK` entries is evaluated in
     blocks of rows: the law's ~17 elementwise passes then run in cache instead of streaming a
-    2 001 x 162 array (2.6 MB at N = 32) through memory each time (4.6 -> 3.5 ms at N = 32), and
-    with a helper thread (:func:`flexmodal.threads.helper_threads`) the later half of the blocks in
-    it (numpy's loops release the GIL).  Every entry is the same elementwise computation, so the
-    values are bit-identical.
+    2 001 x 162 array (2.6 MB at N = 32) through memory each time (4.6 -> 3.5 ms at N = 32).
+    Every entry is the same elementwise computation, so the values are bit-identical.  (Half the
+    blocks in a second thread was slower: 2.82 -> 3.52 ms at N = 32, median of 15, interleaved.)
     """
     e = np.asarray(e, dtype=float)
     e_dot = np.asarray(e_dot, dtype=float)
@@ -32,17 +30,8 @@ def channel_V(e, e_dot, inertia: float, B) -> np.ndarray:
         return lyapunov_channel(NUMPY, e, e_dot, inertia, B)
     out = np.empty(e.shape)
     step = max(1, BLOCK // e.shape[-1])
-    starts = range(0, e.shape[0], step)
-
-    def blocks(part) -> None:
-        for i in part:
-            out[i:i + step] = lyapunov_channel(NUMPY, e[i:i + step], e_dot[i:i + step], inertia, B)
-
-    if helper_threads() < 2 or len(starts) < 2:
-        blocks(starts)
-    else:
-        h = len(starts) // 2
-        in_two(lambda: blocks(starts[:h]), lambda: blocks(starts[h:]))
+    for i in range(0, e.shape[0], step):
+        out[i:i + step] = lyapunov_channel(NUMPY, e[i:i + step], e_dot[i:i + step], inertia, B)
     return out
 
 

@@ -1,11 +1,11 @@
 """The second thread a run may use, and running two halves of independent work in two threads.
 
-Parts of a run are independent evaluations over its samples: the compiled sampler's law evaluations
-(:mod:`flexmodal.fast`, ~9 ms of a 70 ms paper run at N = 32) and the Lyapunov channels'
-elementwise terms (:func:`flexmodal.lyapunov.channel_V`).  Both release the GIL (compiled code,
-numpy's loops), so a second thread halves them on a machine with a second core.  A sweep worker
-runs one run per core already: there the second thread would only compete, so the workers set one
-(:func:`flexmodal.sweep.executors` at their start).
+The compiled sampler's law evaluations at a run's output samples (:mod:`flexmodal.fast`, ~10 ms of
+a 70 ms paper run at N = 32) are independent of each other and release the GIL, so a second thread
+can take them beside the integration on a machine with a second core.  A sweep worker runs one run
+per core already: there the second thread would only compete, so the workers set one
+(:func:`flexmodal.sweep.executors` at their start).  (The Lyapunov channels' numpy blocks in two
+threads were slower than in one, measured: not done.)
 """
 
 from __future__ import annotations
