@@ -66,10 +66,9 @@ def machine_info() -> dict[str, object]:
     import numpy
     import scipy
 
-    try:
-        nproc = len(os.sched_getaffinity(0))
-    except AttributeError:  # not on Linux
-        nproc = os.cpu_count() or 1
+    from flexmodal.threads import usable_cpus
+
+    nproc = usable_cpus()
     return {
         "platform": platform.platform(),
         "cpu_model": cpu_model(),

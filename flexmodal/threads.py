@@ -14,13 +14,13 @@ import os
 import threading
 from collections.abc import Callable
 
-__all__ = ["helper_threads", "in_two"]
+__all__ = ["helper_threads", "in_two", "usable_cpus"]
 
 _THREADS: list[int] = []
 
 
-def _cpus() -> int:
-    """CPUs this process may run on."""
+def usable_cpus() -> int:
+    """CPUs this process may run on (its affinity on Linux, else the machine's count)."""
     try:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # not Linux
@@ -46,7 +46,7 @@ def helper_threads(n: int | None = None) -> int:
             raise ValueError(f"helper threads must be 1 or 2, got {n!r}")
         _THREADS[:] = [n]
     if not _THREADS:
-        _THREADS.append(2 if _cpus() >= 2 else 1)
+        _THREADS.append(2 if usable_cpus() >= 2 else 1)
     return _THREADS[0]
 
 

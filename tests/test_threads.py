@@ -31,3 +31,14 @@ def test_in_two_runs_both_and_raises_the_helpers_error():
     with pytest.raises(ZeroDivisionError):  # the first's own error, after the helper has finished
         in_two(lambda: 1 / 0, lambda: done.append("third"))
     assert done[-1] == "third"
+
+
+def test_usable_cpus_is_the_affinity_where_there_is_one():
+    import os
+
+    from flexmodal.threads import usable_cpus
+
+    n = usable_cpus()
+    assert 1 <= n <= (os.cpu_count() or 1)
+    if hasattr(os, "sched_getaffinity"):
+        assert n == len(os.sched_getaffinity(0))

@@ -67,8 +67,7 @@ from .vmath import vlog, vsin
 
 __all__ = ["zero", "copy", "runtime_int", "csr_matvec", "sensors", "work_arrays", "work_parts",
            "evaluate", "closed_loop_rhs", "margins", "all_finite", "sample_signals", "SAMPLES_PER_THREAD",
-           "set_callback",
-           "WORK_SIZE_FIXED"]
+           "set_callback", "WORK_SIZE_FIXED"]
 
 _cache.ensure_fresh()
 _jit = numba.njit(cache=True, error_model="numpy")
@@ -414,8 +413,6 @@ def sample_signals(t: np.ndarray, Y: np.ndarray, iv: np.ndarray, fv: np.ndarray,
 #: Samples a thread of :func:`sample_signals` takes at least (fewer: one thread).  Starting and
 #: joining a thread costs ~0.1 ms, the time of ~20 samples at N = 8.
 SAMPLES_PER_THREAD = 200
-
-
 
 
 @numba.njit(cache=True, error_model="numpy", nogil=True)
