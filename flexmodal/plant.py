@@ -317,8 +317,25 @@ class GalerkinPlant(SamplerMixin):
             ``d^k w / dx^k`` (m^(1-k)) and its time derivative (m^(1-k)/s).
         """
         n = self.n_dof
-        P = self.modes.shapes(np.asarray(x, dtype=float), derivative).T
+        P = self._shapes_at(np.asarray(x, dtype=float), int(derivative))
         return P @ y[1:n], P @ y[n + 1:]
+
+    @cached_property
+    def _shapes_cache(self) -> dict:
+        return {}
+
+    def _shapes_at(self, x: np.ndarray, derivative: int) -> np.ndarray:
+        """``modes.shapes(x, derivative).T``, kept for the last few point sets: the compiled path
+        collects a run's result in blocks of samples, each asking for the shapes at ``x_out``
+        (~0.15 ms each at N = 32).  The same array as a fresh evaluation."""
+        key = (derivative, x.shape, x.tobytes())
+        found = self._shapes_cache.get(key)
+        if found is None:
+            if len(self._shapes_cache) >= 8:
+                self._shapes_cache.clear()
+            found = self._shapes_cache[key] = self.modes.shapes(x, derivative).T
+            found.flags.writeable = False
+        return found
 
     def initial_state(self, theta: float, theta_dot: float = 0.0, w0=None, w_t0=None) -> np.ndarray:
         """State with given hub angle (rad) and rate (rad/s) and initial fields.

@@ -115,3 +115,23 @@ def test_reaction_form_residual_vanishes_as_N_grows():
 def test_m0_plant_builds():
     pl = galerkin_plant(BeamParams(m=0.0), 3)
     assert pl.free_hub_omegas().shape == (3,)
+
+
+def test_field_shapes_are_kept_and_are_the_fresh_ones():
+    """``field`` keeps the mode shapes of the last point sets (the compiled path asks for x_out once
+    per block of samples): the values are those of a fresh evaluation, the kept matrix is read-only,
+    and at most 8 point sets are kept."""
+    plant = galerkin_plant(PAPER_BEAM, 6)
+    y = np.random.default_rng(4).standard_normal((plant.n_states, 3))
+    x = np.linspace(0.0, PAPER_BEAM.L, 11)
+    first = plant.field(y, x)
+    again = plant.field(y, x.copy())  # equal points, another array: kept
+    for a, b in zip(first, again, strict=True):
+        np.testing.assert_array_equal(a, b)
+    P = plant.modes.shapes(x, 2).T
+    np.testing.assert_array_equal(plant.field(y, x, derivative=2)[0], P @ y[1:plant.n_dof])
+    kept = plant._shapes_at(x, 0)
+    assert not kept.flags.writeable and kept is plant._shapes_at(x.copy(), 0)
+    for k in range(12):
+        plant.field(y, x * (1 - 0.01 * k))
+    assert len(plant._shapes_cache) <= 8
