@@ -55,6 +55,9 @@ class Evaluation(NamedTuple):
     d0, dL, d : the disturbances (same units)
     theta_ddot : the joint acceleration the laws used, rad/s^2
     Ydot : the closed-loop state derivative
+    precomputed : result signals of the controller's the evaluation computed too, from the same
+        definitions (``{name: values}``; the compiled path's sampler: the paper controller's
+        ``V3``), or None; :func:`flexmodal.simulate.collect` hands them to ``result_signals``
     """
 
     readings: object
@@ -67,6 +70,7 @@ class Evaluation(NamedTuple):
     d: object
     theta_ddot: object
     Ydot: np.ndarray | None
+    precomputed: dict | None = None
 
 
 class FeedForward(NamedTuple):

@@ -36,16 +36,18 @@ def channel_V(e, e_dot, inertia: float, B) -> np.ndarray:
 
 
 def lyapunov_parts(*, e1, e1_dot, e2, e2_dot, e3, e3_dot, weights, I_h, m, rho, B1, B2, B3,
-                   d0_tilde, dL_tilde, d_tilde) -> dict[str, np.ndarray]:
+                   d0_tilde, dL_tilde, d_tilde, V3=None) -> dict[str, np.ndarray]:
     """V1, V2, V3, V_ob and V = their sum.
 
     Field arrays (``e3``, ``e3_dot``, ``B3``, ``d_tilde``) have the field nodes on their last
     axis; ``weights`` are the nodes' quadrature weights (m).  Units: J-like (the paper's V
-    mixes units; each part is reported as computed).
+    mixes units; each part is reported as computed).  ``V3``: the field part already evaluated
+    from the same definition (the compiled path's sampler: column
+    :data:`flexmodal.fast.kernels.SV_V3`), else computed here from ``e3``, ``e3_dot``.
     """
     V1 = channel_V(e1, e1_dot, I_h, B1)
     V2 = channel_V(e2, e2_dot, m, B2)
-    V3 = channel_V(e3, e3_dot, rho, B3) @ weights
+    V3 = channel_V(e3, e3_dot, rho, B3) @ weights if V3 is None else np.asarray(V3, dtype=float)
     Vob = 0.5 * (np.asarray(d0_tilde) ** 2 + np.asarray(dL_tilde) ** 2 + (np.asarray(d_tilde) ** 2) @ weights)
     return {"V1": V1, "V2": V2, "V3": V3, "V_ob": Vob, "V": V1 + V2 + V3 + Vob}
 

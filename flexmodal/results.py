@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["SimulationResult", "UNITS", "load_result", "grids"]
+__all__ = ["SimulationResult", "UNITS", "GRIDS", "load_result", "grids", "first_samples"]
 
 #: Units of every signal a result may hold.
 UNITS: dict[str, str] = {
@@ -41,6 +41,8 @@ SCALARS = ("theta", "theta_dot", "theta_ddot", "w_tip", "w_t_tip", "w_max", "u0"
 OUT_FIELDS = ("w", "w_t", "margin_B3_out")
 #: Fields sampled on x_nodes, shape (n_t, n_nodes).
 NODE_FIELDS = ("u", "d", "d_hat", "d_tilde", "margin_B3_nodes")
+#: The signals that are grids, not time series: every other signal has one row per sample.
+GRIDS = ("x_out", "x_nodes")
 
 
 @dataclass(eq=False)
@@ -128,6 +130,12 @@ def grids(signals) -> dict[str, str]:
     out = {k: "x_out" for k in OUT_FIELDS if k in signals}
     out.update({k: "x_nodes" for k in NODE_FIELDS if k in signals})
     return out
+
+
+def first_samples(signals: dict[str, np.ndarray], n: int) -> dict[str, np.ndarray]:
+    """The signals of the first ``n`` samples (views): each time series' first ``n`` rows, the
+    :data:`GRIDS` as they are."""
+    return {k: v if k in GRIDS else v[:n] for k, v in signals.items()}
 
 
 def load_result(path: str | Path) -> SimulationResult:

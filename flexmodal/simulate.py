@@ -11,7 +11,7 @@ from .closedloop import ClosedLoop, NonFiniteSignalError
 from .divergence import DIVERGED, DeflectionGuard, truncate_diverged
 from .integrate import integrate
 from .plant_protocol import Plant
-from .results import SimulationResult
+from .results import SimulationResult, first_samples
 from .scenario import Scenario
 from .signals import signals
 
@@ -111,7 +111,7 @@ def simulate(scenario: Scenario, plant: Plant | None = None, progress=None, loop
     return finish(loop, out, time.perf_counter() - t_start)
 
 
-def finish(loop: ClosedLoop, out, wall: float, sampled=None, w_max=None) -> SimulationResult:
+def finish(loop: ClosedLoop, out, wall: float, sampled=None, w_max=None, collected=None) -> SimulationResult:
     """The result of a run: signals at the samples and the metadata (status, violation, ...).
 
     Parameters
@@ -127,12 +127,19 @@ def finish(loop: ClosedLoop, out, wall: float, sampled=None, w_max=None) -> Simu
     w_max : numpy.ndarray, optional
         Largest |w| (m) over the plant's nodes and the tip per sample of ``out``, for the divergence
         guard, if the caller has them (:func:`flexmodal.divergence.truncate_diverged`).
+    collected : dict of str to numpy.ndarray, optional
+        The signals :func:`collect` returns, already collected by the caller at ``out``'s samples
+        (at least as many as the guard keeps; the compiled path's, collected in blocks while it
+        integrated): their first samples are the result's.
     """
     scenario = loop.scenario
     # the guard on samples computed elsewhere (the compiled path); a no-op on the numpy path's
     guard = DeflectionGuard(loop.plant, scenario.beam.L, scenario.solver.divergence_limit)
     out = truncate_diverged(out, guard, w_max)
-    result = collect(loop if sampled is None else sampled, out.t, out.Y)
+    if collected is not None:
+        result = SimulationResult(first_samples(collected, out.t.size))
+    else:
+        result = collect(loop if sampled is None else sampled, out.t, out.Y)
     violation = None
     if out.status == "barrier_violated":
         i = out.event["index"]
@@ -211,6 +218,8 @@ def collect(loop: ClosedLoop, t: np.ndarray, Y: np.ndarray) -> SimulationResult:
     sig["w"], sig["w_t"] = w.T, w_t.T
     sig["w_max"] = np.abs(sig["w"]).max(axis=1)
     z = tuple(Y[:, k][:, None] if isinstance(k, int) else Y[:, k] for k in loop.state_index)
+    if ev.precomputed:  # the controller's signals the evaluation computed already (Evaluation)
+        sig.update(ev.precomputed)
     sig.update(c.result_signals(sig, ev.readings, z, ev.observed))
     return SimulationResult(sig)
 

@@ -455,24 +455,38 @@ def test_samples_in_two_threads_are_the_samples_in_one():
             sample_threads(bad)
 
 
+#: Result signals the sampler's kernels compute row by row (the same bits whichever thread or
+#: batch evaluates a sample) or that are the state's own components.
+ROW_EXACT = ("t", "theta", "theta_dot", "theta_ddot", "u0", "uL", "u", "d0", "dL", "d", "d0_hat", "dL_hat",
+             "d_hat", "d0_tilde", "dL_tilde", "d_tilde", "V3", "margin_B1", "margin_B3_nodes", "u_max",
+             "x_out", "x_nodes")
+
+
 @pytest.mark.parametrize("case", ["full", "barrier"])
-def test_chunked_integration_is_the_integration_in_one_call(case, monkeypatch):
-    """With a second thread the DOP853 run is integrated in chunks of SAMPLE_CHUNK samples (the
-    stepper resumes from its kept state) while the finished chunks' laws are evaluated beside it:
-    every signal, the status and nfev are those of the run in one call, bit for bit, also when a
-    barrier stops it inside a chunk (chunks of 2 samples here: the B2 = 2e-4 m stop at 0.05 s is in
-    the third; the default chunk, 128, runs in the 5 s case)."""
-    from flexmodal.fast import stepper
+def test_followed_integration_is_the_integration_alone(case, monkeypatch):
+    """With a second thread the DOP853 run is one call while a SampleFollower evaluates the samples
+    written so far and collects the result in blocks (flexmodal.fast.blocks), the calling thread
+    the last, partial block: the status, nfev and violation are the one-thread run's, the signals
+    the sampler computes row by row bit for bit, and those from BLAS row products (fields, tip,
+    quadratures: summed in blocks of rows instead of all rows at once) to rounding, 1e-14 of
+    the signal's largest value (a dot product of <= 2N + 2 = 14 terms, each product's rounding
+    ~1e-16 of the sum of |terms|).  The barrier case (blocks of 2) stops at 0.05 s, inside the
+    fourth block."""
+    from flexmodal.fast import blocks, stepper
     from flexmodal.threads import helper_threads as sample_threads
 
     sc = paper_scenario(n_modes=6, t_final=5.0 if case == "full" else 1.0, solver=DOP)
     if case == "barrier":
         sc = replace(sc, bounds=replace(sc.bounds, B2=2e-4))
-        monkeypatch.setattr(stepper, "SAMPLE_CHUNK", 2)
-    assert sc.t_final / sc.solver.dt_out >= 3 * stepper.SAMPLE_CHUNK  # at least three chunks
-    calls = []
+        monkeypatch.setattr(stepper, "FOLLOW_MIN", 2)
+        monkeypatch.setattr(blocks, "BLOCK", 2)
+    assert sc.t_final / sc.solver.dt_out + 1 >= stepper.FOLLOW_MIN
+    calls, collected = [], []
     compiled = stepper._dop853
     monkeypatch.setattr(stepper, "_dop853", lambda *a: calls.append(1) or compiled(*a))
+    real = blocks.BlockCollector._collect
+    monkeypatch.setattr(blocks.BlockCollector, "_collect",
+                        lambda self, a, b: collected.append((a, b)) or real(self, a, b))
     before = sample_threads()
     try:
         runs, counts = [], []
@@ -483,12 +497,49 @@ def test_chunked_integration_is_the_integration_in_one_call(case, monkeypatch):
             counts.append(len(calls))
     finally:
         sample_threads(before)
-    one, chunked = runs
-    assert counts[0] == 1 and counts[1] >= 3  # one call, and chunks
-    assert one.status == chunked.status == ("ok" if case == "full" else "barrier_violated")
-    assert one.meta["nfev"] == chunked.meta["nfev"] and one.meta["violation"] == chunked.meta["violation"]
+    one, followed = runs
+    assert counts == [1, 1]  # one call each
+    n, size = followed.t.size, blocks.BLOCK
+    assert sorted(collected) == [(a, min(a + size, n)) for a in range(0, n, size)]  # fixed blocks, each once
+    assert one.status == followed.status == ("ok" if case == "full" else "barrier_violated")
+    assert one.meta["nfev"] == followed.meta["nfev"] and one.meta["violation"] == followed.meta["violation"]
     if case == "barrier":
-        assert 2 * stepper.SAMPLE_CHUNK < one.t.size < 20  # stopped inside a later chunk
-    assert one.signals.keys() == chunked.signals.keys()
+        assert 2 * size < n < 20  # stopped inside a later block
+    assert one.signals.keys() == followed.signals.keys()
     for k, v in one.signals.items():
-        np.testing.assert_array_equal(chunked.signals[k], v, err_msg=k)
+        if k in ROW_EXACT:
+            np.testing.assert_array_equal(followed.signals[k], v, err_msg=k)
+        else:
+            tol = 1e-14 * np.abs(v).max()
+            np.testing.assert_allclose(followed.signals[k], v, rtol=0, atol=tol, err_msg=k)
+
+
+def test_stepper_resumes_where_it_returned():
+    """``_dop853`` returns after the step that brings the samples to ``n_stop`` and continues from
+    its kept state on the next call: in pieces of 7 samples the run is the run in one call, bit for
+    bit (the same steps)."""
+    from flexmodal.fast import stepper
+
+    sc = paper_scenario(n_modes=4, t_final=1.0, solver=DOP)
+    loop = ClosedLoop(build_plant(sc), sc)
+    M = build_model(loop)
+    Y0 = loop.initial_state()
+    t_eval = np.linspace(0.0, 1.0, 101)
+    outs = []
+    for piece in (10**9, 7):
+        out_t, out_Y = np.empty(t_eval.size + 2), np.empty((t_eval.size + 2, Y0.size))
+        st, ff, fail_y = np.zeros(stepper.ST_SIZE, dtype=np.int64), np.zeros(2), np.zeros(Y0.size)
+        n = Y0.size
+        y, f, fs, K, F = np.empty(n), np.empty(n), np.zeros(2), np.empty((16, n)), np.empty((7, n))
+        w = kernels.work_arrays(M.iv)
+        calls = 0
+        while st[stepper.STARTED] != stepper.DONE:
+            stepper._dop853(M.iv, M.fv, Y0, 1.0, t_eval, 1e-8, 1e-10, *stepper.DOP853_TABLES, out_t, out_Y,
+                            st, ff, fail_y, w, y, f, fs, K, F, int(st[0]) + piece)
+            calls += 1
+        outs.append((out_t[:st[0]].copy(), out_Y[:st[0]].copy(), st[:4].copy(), calls))
+    (t1, Y1, s1, c1), (t2, Y2, s2, c2) = outs
+    assert c1 == 1 and c2 >= 10
+    np.testing.assert_array_equal(t1, t2)
+    np.testing.assert_array_equal(Y1, Y2)
+    np.testing.assert_array_equal(s1, s2)

@@ -158,7 +158,10 @@ class PaperController(Controller):
 
     # ---- results --------------------------------------------------------------------------
     def result_signals(self, sig, s: Measurements, z, est: Estimates) -> dict[str, np.ndarray]:
-        """Estimates and their errors, the Lyapunov function (27)-(30), (15), and the barrier margins."""
+        """Estimates and their errors, the Lyapunov function (27)-(30), (15), and the barrier margins.
+
+        ``sig["V3"]``, if there, is the field part already evaluated at these samples
+        (:attr:`flexmodal.closedloop.Evaluation.precomputed`: the compiled path's)."""
         sc = self.scenario
         nt = sig["t"].size
         out = {k: np.ascontiguousarray(np.broadcast_to(v, (nt, 1))[:, 0], dtype=float)
@@ -171,7 +174,7 @@ class PaperController(Controller):
             e1=sig["theta"] - sc.theta_d, e1_dot=sig["theta_dot"], e2=sig["w_tip"], e2_dot=sig["w_t_tip"],
             e3=s.w, e3_dot=s.w_t, weights=self.weights, I_h=sc.beam.I_h, m=sc.beam.m, rho=sc.beam.rho,
             B1=sc.bounds.B1, B2=sc.bounds.B2, B3=self.B3_nodes, d0_tilde=out["d0_tilde"],
-            dL_tilde=out["dL_tilde"], d_tilde=out["d_tilde"]))
+            dL_tilde=out["dL_tilde"], d_tilde=out["d_tilde"], V3=sig.get("V3")))
         B3_out = sc.bounds.B3_at(sig["x_out"])
         # B - |w|, written into the |w| arrays (one temporary fewer each; the same numbers)
         m3 = np.abs(s.w)

@@ -10,7 +10,7 @@ that this file equals a fresh generation.
 
 import math
 
-__all__ = ('u0', 'uL', 'u', 'phi0_dot', 'phiL_dot', 'phi_dot', 'd0_hat', 'dL_hat', 'd_hat', 'theta_dd_hat', 'paper_d0', 'paper_dL', 'paper_d', 'u_log_arg', 'u_from_log', 'paper_d_sin_arg', 'paper_d_from_sin')
+__all__ = ('u0', 'uL', 'u', 'phi0_dot', 'phiL_dot', 'phi_dot', 'd0_hat', 'dL_hat', 'd_hat', 'theta_dd_hat', 'V_channel', 'paper_d0', 'paper_dL', 'paper_d', 'u_log_arg', 'u_from_log', 'V_channel_log_arg', 'V_channel_from_log', 'paper_d_sin_arg', 'paper_d_from_sin')
 
 
 def u0(theta, theta_dot, w_xx0, d0_hat, theta_d, I_h, EI, mu1, mu2, B1):
@@ -82,6 +82,15 @@ def theta_dd_hat(w_xx0, u0, d0_hat, EI, I_h):
     return (EI*w_xx0 + d0_hat + u0)/I_h
 
 
+def V_channel(e, e_dot, inertia, B):
+    """The law ``V_channel`` (SI units)."""
+    c0 = e*e
+    c1 = (0.5)*c0
+    c2 = B*B
+    c3 = math.log(2.0*c2/(-c0 + c2))
+    return c1*c3 + c1 + (0.5)*c3*inertia*(e + e_dot)*(e + e_dot)
+
+
 def paper_d0(t):
     """The disturbance ``paper_d0`` (SI units)."""
     c0 = math.pi*t
@@ -112,6 +121,18 @@ def u_from_log(x, w, w_t, w_xxxx, theta_dd, d_hat, rho, EI, mu5, mu6, B3, log_va
     c2 = w*w
     c3 = 1.0/(B3*B3 - c2)
     return EI*w_xxxx - c0 - c1*log_value*mu6 - c1*mu5 - d_hat + rho*theta_dd*x - w - (c0*c1*c3*w + c2*c3*((0.5)*w + (0.5)*w_t) + w)/log_value
+
+
+def V_channel_log_arg(e, e_dot, inertia, B):
+    """The argument of the one ``log`` in ``V_channel`` (SI units)."""
+    c0 = B*B
+    return 2.0*c0/(c0 - e*e)
+
+
+def V_channel_from_log(e, e_dot, inertia, B, log_value):
+    """``V_channel`` given ``log`` of that argument (SI units)."""
+    c0 = (0.5)*e*e
+    return c0*log_value + c0 + (0.5)*inertia*log_value*(e + e_dot)*(e + e_dot)
 
 
 def paper_d_sin_arg(x, t):

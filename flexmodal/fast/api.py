@@ -23,7 +23,8 @@ from ..closedloop import ClosedLoop, Evaluation, NonFiniteSignalError
 from ..integrate import IntegrationOutcome
 from ..results import SimulationResult
 from ..scenario import Scenario
-from ..simulate import build_plant, finish, sample_times
+from ..simulate import build_plant, collect, finish, sample_times
+from .blocks import BlockCollector
 
 __all__ = ["simulate_fast", "fast_path_available", "one_blas_thread", "FAST_METHODS"]
 
@@ -136,14 +137,16 @@ def _run(scenario: Scenario, loop: ClosedLoop, M, t_start: float, progress) -> S
     method = FAST_METHODS[s.method]
     if M.dist_kind == DIST_CALLBACK:
         kernels.set_callback(scenario.disturbances)
-    samples = _sample_arrays(M, out_t.size)
+    run = _RunSamples(loop, M, out_t, out_Y)
+    samples = run.arrays
     try:  # per method: the compiled integration, then the compiled signals at its samples
         if method == "rk4":
             stepper.rk4(M.iv, M.fv, Y0, float(scenario.t_final), float(s.dt), t_eval, out_t, out_Y, st, ff,
                         fail_y, *samples)
         else:
-            stepper.dop853(M.iv, M.fv, Y0, float(scenario.t_final), t_eval, float(s.rtol), float(s.atol),
-                           *stepper.DOP853_TABLES, out_t, out_Y, st, ff, fail_y, *samples)
+            run.followed = stepper.dop853(M.iv, M.fv, Y0, float(scenario.t_final), t_eval, float(s.rtol),
+                                         float(s.atol), *stepper.DOP853_TABLES, out_t, out_Y, st, ff, fail_y,
+                                         *samples, after=run.sampled, tail=run)
     finally:
         kernels.set_callback(None)
     out = _outcome(loop, st, ff, fail_y, out_t, out_Y)
@@ -152,7 +155,7 @@ def _run(scenario: Scenario, loop: ClosedLoop, M, t_start: float, progress) -> S
         progress(float(out.t[-1]))
     n = out.t.size
     result = finish(loop, out, wall, _CompiledSamples(loop, M, out.t, tuple(a[:n] for a in samples)),
-                    _deflection_max(loop, M, samples[0][:n]))
+                    run.deflection_max(n), run.signals(n))
     result.meta["backend"] = "fast"
     result.meta["fast"] = {"method": method, "requested_method": s.method,
                            "disturbances": ("paper", "constant", "python callback")[M.dist_kind]}
@@ -196,10 +199,67 @@ def _deflection_max(loop: ClosedLoop, model, meas: np.ndarray) -> np.ndarray | N
     return np.fmax(np.fmax.reduce(np.abs(meas[:, 1:1 + nq]), axis=1), np.abs(meas[:, 1 + 2 * nq]))
 
 
+class _RunSamples:
+    """The sample arrays of one run (:func:`_sample_arrays`) and what is derived from them.
+
+    On the followed DOP853 path (``followed``: :class:`flexmodal.fast.stepper.SampleFollower`) the
+    follower thread calls :meth:`sampled` after each batch of samples it has evaluated: the batch's
+    deflection maxima (the divergence guard's) and the whole blocks of result signals
+    (:class:`~flexmodal.fast.blocks.BlockCollector`) are computed there, while the integration goes
+    on.  When it has ended, the calling thread evaluates the rows of the
+    last, partial block the follower has not begun (:meth:`start`, :meth:`run`) and collects that
+    block, while the follower finishes the whole blocks.  Otherwise both are computed at the end,
+    as before.
+    """
+
+    def __init__(self, loop: ClosedLoop, model, out_t: np.ndarray, out_Y: np.ndarray) -> None:
+        self.loop, self.model, self.out_t, self.out_Y = loop, model, out_t, out_Y
+        self.arrays = _sample_arrays(model, out_t.size)
+        self.followed = False
+        self._guard_rows = bool(np.array_equal(loop.x, loop.plant.x_nodes))
+        self._w_max = np.empty(out_t.size)
+        self.blocks = BlockCollector(self._rows, out_t.size)
+
+    def sampled(self, a: int, b: int) -> None:
+        """Rows a..b-1 have their laws' signals (called by the follower thread)."""
+        if self._guard_rows:
+            self._w_max[a:b] = _deflection_max(self.loop, self.model, self.arrays[0][a:b])
+        self.blocks.sampled(b)
+
+    def start(self, n: int) -> int:
+        """The first row of the last, partial block of ``n`` samples (the calling thread's rows)."""
+        return self.blocks.partial_start(n)
+
+    def run(self, a: int, n: int) -> None:
+        """In the calling thread, once all ``n`` samples have their signals (rows ``a..n-1`` had
+        theirs there): their deflection maxima and the last, partial block."""
+        if self._guard_rows and n > a:
+            self._w_max[a:n] = _deflection_max(self.loop, self.model, self.arrays[0][a:n])
+        self.blocks.tail(n)
+
+    def deflection_max(self, n: int) -> np.ndarray | None:
+        """Largest |w| at the nodes and the tip of the first ``n`` samples (:func:`_deflection_max`)."""
+        if not self.followed:
+            return _deflection_max(self.loop, self.model, self.arrays[0][:n])
+        return self._w_max[:n] if self._guard_rows else None
+
+    def signals(self, n: int) -> dict[str, np.ndarray] | None:
+        """The result signals of the first ``n`` samples if collected in blocks, else None."""
+        return self.blocks.signals(n) if self.followed else None
+
+    def _rows(self, a: int, b: int) -> dict[str, np.ndarray]:
+        """:func:`flexmodal.simulate.collect` of samples a..b-1 (their laws' signals computed)."""
+        t = self.out_t[a:b]
+        sampled = _CompiledSamples(self.loop, self.model, t, tuple(x[a:b] for x in self.arrays))
+        return collect(sampled, t, self.out_Y[a:b]).signals
+
+
 def _sample_arrays(model, n: int) -> tuple[np.ndarray, ...]:
-    """Arrays for the laws' signals at up to ``n`` samples: (sensors, scalars, u, d_hat, d)."""
+    """Arrays for the laws' signals at up to ``n`` samples: (sensors, scalars and V3, u, d_hat, d)."""
+    from .kernels import SV_V3
+
     nq = model.nq
-    return (np.empty((n, 6 + 3 * nq)), np.empty((n, 7)), np.empty((n, nq)), np.empty((n, nq)),
+    return (np.empty((n, 6 + 3 * nq)), np.empty((n, SV_V3 + 1)), np.empty((n, nq)), np.empty((n, nq)),
             np.empty((n, nq)))
 
 
@@ -244,4 +304,5 @@ class _CompiledSamples:
         w_L, w_xx_0, w_xxx_L, w_t_L = (meas[:, [k]] for k in (1 + 2 * nq, 2 + 2 * nq, 3 + 2 * nq, 5 + 3 * nq))
         m = Measurements(theta, theta_dot, self.x, meas[:, 1:1 + nq], meas[:, 5 + 2 * nq:5 + 3 * nq],
                          meas[:, 1 + nq:1 + 2 * nq], w_L, w_t_L, w_xx_0, w_xxx_L, self.scenario.beam.L)
-        return Evaluation(m, Estimates(d0h, dLh, dh), u0, uL, u, d0, dL, d, a, None)
+        V3 = {"V3": sv[:, kernels.SV_V3]}  # the field part of the Lyapunov function, from the sampler
+        return Evaluation(m, Estimates(d0h, dLh, dh), u0, uL, u, d0, dL, d, a, None, V3)

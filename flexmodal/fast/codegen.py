@@ -61,6 +61,8 @@ def law_expressions() -> dict[str, tuple[tuple[sp.Symbol, ...], sp.Expr]]:
     out["d_hat"] = (a, law.observer_estimate(phi, k3, rho, x * theta_dot + w_t))
     w_xx0, u0, d0_hat, EI, I_h = a = S("w_xx0 u0 d0_hat EI I_h", real=True)
     out["theta_dd_hat"] = (a, law.theta_ddot_estimate(EI, w_xx0, u0, d0_hat, I_h))
+    a = S("e e_dot inertia B", real=True)
+    out["V_channel"] = (a, law.lyapunov_channel(xp, *a))
     return out
 
 
@@ -79,7 +81,7 @@ def disturbance_expressions() -> dict[str, tuple[tuple[sp.Symbol, ...], sp.Expr]
 #: The per-node functions the kernels evaluate in stages, and the function taken out of each:
 #: ``<name>_<f>_arg`` gives the argument of its one call of ``f``, ``<name>_from_<f>`` the value given
 #: ``f`` of it, so that the kernels apply ``f`` to all nodes at once (:mod:`flexmodal.fast.vmath`).
-STAGED = (("u", "log"), ("paper_d", "sin"))
+STAGED = (("u", "log"), ("V_channel", "log"), ("paper_d", "sin"))
 
 
 def staged_expressions(exprs: dict[str, tuple[tuple[sp.Symbol, ...], sp.Expr]]

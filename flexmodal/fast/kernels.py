@@ -67,7 +67,7 @@ from .vmath import vlog, vsin
 
 __all__ = ["zero", "copy", "runtime_int", "csr_matvec", "sensors", "work_arrays", "work_parts",
            "evaluate", "closed_loop_rhs", "margins", "all_finite", "sample_signals", "SAMPLES_PER_THREAD",
-           "set_callback", "WORK_SIZE_FIXED"]
+           "set_callback", "WORK_SIZE_FIXED", "SV_V3"]
 
 _cache.ensure_fresh()
 _jit = numba.njit(cache=True, error_model="numpy")
@@ -88,6 +88,8 @@ paper_d0 = _inline(gen.paper_d0)
 paper_dL = _inline(gen.paper_dL)
 u_log_arg = _inline(gen.u_log_arg)
 u_from_log = _inline(gen.u_from_log)
+V_log_arg = _inline(gen.V_channel_log_arg)
+V_from_log = _inline(gen.V_channel_from_log)
 paper_d_sin_arg = _inline(gen.paper_d_sin_arg)
 paper_d_from_sin = _inline(gen.paper_d_from_sin)
 
@@ -386,7 +388,10 @@ def sample_signals(t: np.ndarray, Y: np.ndarray, iv: np.ndarray, fv: np.ndarray,
     computes them (bit-identical) without forming the state derivative.
 
     ``t`` (n_t,) s and ``Y`` (n_t, states) C-contiguous; ``meas`` (n_t, 6 + 3 nq) sensor rows (layout
-    of the module docstring), ``sv`` (n_t, 7) scalars as in :func:`work_parts`, ``u``, ``dh``, ``d``
+    of the module docstring), ``sv`` (n_t, 8) the 7 scalars of :func:`work_parts` and, in column
+    :data:`SV_V3`, the field part V3 of the Lyapunov function (eqs. 28-30; ``V_channel`` of
+    the generated laws, from :func:`flexmodal.controllers.paper_laws.lyapunov_channel`, integrated
+    by the nodes' quadrature weights), ``u``, ``dh``, ``d``
     (n_t, nq).  The steppers call it after their run.  The work array and the (unused) evaluation
     counter are allocated here, in numpy: an int64 ``np.zeros`` inside a kernel compiles an
     implementation of its own.
@@ -410,6 +415,10 @@ def sample_signals(t: np.ndarray, Y: np.ndarray, iv: np.ndarray, fv: np.ndarray,
     in_two(lambda: part(0, h), lambda: part(h, n))
 
 
+#: Column of the sampler's scalars (``sv``) holding V3, the field part of the Lyapunov function: the
+#: 7 before it are the evaluation's (u0, uL, d0, dL, d0_hat, dL_hat, theta'').
+SV_V3 = 7
+
 #: Samples a thread of :func:`sample_signals` takes at least (fewer: one thread).  Starting and
 #: joining a thread costs ~0.1 ms, the time of ~20 samples at N = 8.
 SAMPLES_PER_THREAD = 200
@@ -424,6 +433,11 @@ def _sample_signals(t, Y, iv, fv, w, count, meas, sv, u, dh, d):
     W = _work(w, iv)
     out = np.empty(0)
     fail_t = np.empty(2)  # unused: with an empty ``out`` an evaluation cannot fail
+    nq = iv[IV_NQ]
+    B3s, p = fv[iv[IV_FLOATS + 1]:iv[IV_FLOATS + 1] + nq], fv[iv[IV_FLOATS + 4]:]
+    wts = fv[iv[IV_FLOATS + 5]:iv[IV_FLOATS + 5] + nq]
+    la, lg = np.empty(nq), np.empty(nq)
+    iw, iwt, rho = 1, 5 + 2 * nq, p[RHO]
     for k in range(t.size):
         evaluate(t[k], Y[k], iv, fv, w, out, count, out, fail_t)  # the laws only: no plant product
         copy(W[0], meas[k])
@@ -431,3 +445,12 @@ def _sample_signals(t, Y, iv, fv, w, count, meas, sv, u, dh, d):
         copy(W[3], dh[k])
         copy(W[4], d[k])
         copy(W[5], sv[k])
+        # V3 (eqs. 28-30): the field channel's V_channel by the nodes' quadrature, in two stages
+        # around one vector logarithm (as u(x) in evaluate)
+        for j in range(nq):
+            la[j] = V_log_arg(meas[k, iw + j], meas[k, iwt + j], rho, B3s[j])
+        vlog(la, lg)
+        acc = 0.0
+        for j in range(nq):
+            acc += wts[j] * V_from_log(meas[k, iw + j], meas[k, iwt + j], rho, B3s[j], lg[j])
+        sv[k, SV_V3] = acc

@@ -90,6 +90,7 @@ class CompiledModel(NamedTuple):
     ff: np.ndarray
     ff_resp: np.ndarray
     par: np.ndarray
+    weights: np.ndarray
     F_T: np.ndarray
     F_s: np.ndarray
     F_pos: np.ndarray
@@ -315,14 +316,14 @@ def build_model(loop: ClosedLoop) -> CompiledModel:
                     sc.solver.barrier_tol, c0, cL, cd], dtype=float)
     parts = (ns, nq, int(i_thdd), mode == "estimate", int(kind), *_csr(A), *_csr(B), *_csr(C, C_dense), x,
              np.array(c.B3_nodes, dtype=float), np.array(np.broadcast_to(ff_u, x.shape), dtype=float),
-             np.array(ff_resp, dtype=float), par, *field)
+             np.array(ff_resp, dtype=float), par, np.array(loop.weights, dtype=float), *field)
     return CompiledModel(*parts, *pack(parts))
 
 
 #: Layout of the head of :attr:`CompiledModel.iv`: sizes and flags, then :data:`IV_OP` entries per
 #: operator (A, B, C: rows, columns, then the offsets of ptr, ind, R in ``iv`` and of val, dense band
 #: in ``fv``, then the storage (:data:`OP_CSR`, :data:`OP_SWEEP`, :data:`OP_BLOCK`), the band's first
-#: row and its width), then the offsets of x, B3, ff, ff_resp, par in ``fv``, then the field block
+#: row and its width), then the offsets of x, B3, ff, ff_resp, par, weights in ``fv``, then the field block
 #: (:func:`field_block`): its number of modes (0: none), the offsets of F_T and F_s in ``fv`` and of
 #: F_pos and F_rate in ``iv``.
 IV_NS, IV_NQ, IV_THDD, IV_EST, IV_DIST = range(5)
@@ -330,7 +331,7 @@ IV_OPS = 5
 #: Entries of :attr:`CompiledModel.iv`'s head per operator.
 IV_OP = 10
 IV_FLOATS = IV_OPS + 3 * IV_OP
-IV_FIELD = IV_FLOATS + 5
+IV_FIELD = IV_FLOATS + 6
 IV_HEAD = IV_FIELD + 5
 
 
@@ -371,9 +372,9 @@ def pack(parts) -> tuple[np.ndarray, np.ndarray]:
         head[h + 6] = put_f(MT[:, r0:r1].T if kind == OP_BLOCK else MT[:, r0:r1])
         head[h + 7] = kind
         head[h + 8], head[h + 9] = r0, r1 - r0
-    for k, a in enumerate(parts[20:25]):
+    for k, a in enumerate(parts[20:26]):
         head[IV_FLOATS + k] = put_f(a)
-    F_T, F_s, F_pos, F_rate = parts[25:29]
+    F_T, F_s, F_pos, F_rate = parts[26:30]
     head[IV_FIELD] = F_s.size
     head[IV_FIELD + 1] = put_f(F_T)
     head[IV_FIELD + 2] = put_f(F_s)

@@ -19,7 +19,6 @@ before its loop).
 from __future__ import annotations
 
 import math
-import queue
 import threading
 
 import numba
@@ -30,9 +29,10 @@ from ..threads import helper_threads
 from .borrow import borrowed
 from .kernels import _sample_signals, copy, evaluate, margins, runtime_int, sample_signals, work_arrays
 from .model import DIST_CALLBACK, IV_DIST
+from .progress import observed, publish
 
 __all__ = ["dop853", "rk4", "DOP853_TABLES", "OK", "BARRIER", "NON_FINITE", "FAILED",
-           "NON_FINITE_AT_START", "ST_SIZE", "STARTED", "DONE", "SAMPLE_CHUNK"]
+           "NON_FINITE_AT_START", "ST_SIZE", "STARTED", "DONE", "FOLLOW_MIN", "FOLLOW_POLL", "SampleFollower"]
 
 #: Status code in ``info[1]`` (no unit): the integration reached its final time.
 OK = 0
@@ -199,11 +199,11 @@ def _start(y0, y, t_eval, out_t, out_Y, st):
     """A stepper's start: ``y = y0``, the first sample (t = 0), status OK, no evaluations counted;
     returns the index of the next output time."""
     copy(y0, y)
-    st[0] = 1
     st[1] = OK
     st[3] = 0
     out_t[0] = 0.0
     copy(y0, out_Y[0])
+    publish(st, 0, 1)  # after the row: a thread reading the count reads the rows below it
     return 1 if t_eval.size > 0 and t_eval[0] <= 0.0 else 0
 
 
@@ -237,12 +237,12 @@ def _after_step(kind, t_old, t1, D, y_old, h, y1, iv, fv, w, g, tmp, t_eval, k, 
             _dense(kind, D, y_old, t_old, h, t_stop, out_Y[n])
             n += 1
         st[1] = BARRIER
-    st[0] = n
+    publish(st, 0, n)  # after the rows (progress.py)
     return k
 
 
 def dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff, fail_y,
-           s_meas, s_sv, s_u, s_dh, s_d) -> None:
+           s_meas, s_sv, s_u, s_dh, s_d, after=None, tail=None) -> bool:
     """``_dop853`` (the integration) and the laws' signals at its samples into ``s_*`` (rows as
     ``out_Y``; see :func:`flexmodal.fast.kernels.sample_signals`).  ``st`` (int64, :data:`ST_SIZE`).
 
@@ -251,71 +251,120 @@ def dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, 
     serves both methods (inlined into each stepper instead, the first process compiled ~0.5-1 s
     longer).
 
-    With a second thread for the sampler (:func:`flexmodal.threads.helper_threads`) and at least
-    two chunks of samples, the integration runs in chunks of :data:`SAMPLE_CHUNK` samples (the
-    stepper keeps its state between calls) and each finished chunk's samples are evaluated in the
-    second thread while the next chunk integrates (both release the GIL): the samples' laws, ~15 %
-    of a paper run at N = 32, then cost only their last chunk.  The values are the same either way
-    (the same steps; each sample is evaluated alone).
+    With a second thread (:func:`flexmodal.threads.helper_threads`) and at least
+    :data:`FOLLOW_MIN` samples, a :class:`SampleFollower` evaluates the samples the integration
+    has written so far while it goes on (one call that releases the GIL: the calling thread needs
+    the GIL again only at the end): the samples' laws, ~15 % of a paper run at N = 32, then cost
+    only the last few.  The values are the same either way (the same steps; each sample is
+    evaluated alone).
+
+    On that path ``after(a, b)`` (if given) runs in the follower thread once its rows a..b-1 have
+    their signals.  ``tail`` (if given) is an object with ``start(n) -> int`` and ``run(a, n)``:
+    when the integration has ended with ``n`` samples, the follower evaluates the rows below
+    ``start(n)`` (the rows it has begun, at least), the calling thread the rows from ``a`` on, then
+    calls ``run(a, n)`` there (all ``n`` rows have their signals; the follower may still be in
+    ``after``; an error of the follower is raised after that).  Returns True if the run was
+    followed, else False (then neither was called).
     """
     n = y0.size
     y, f, fs, K, F = np.empty(n), np.empty(n), np.zeros(2), np.empty((16, n)), np.empty((7, n))
     w = work_arrays(iv)
     st[STARTED] = 0
-    if helper_threads() < 2 or iv[IV_DIST] == DIST_CALLBACK or t_eval.size < 2 * SAMPLE_CHUNK:
+    st[0] = 0
+    follow = helper_threads() >= 2 and iv[IV_DIST] != DIST_CALLBACK and t_eval.size >= FOLLOW_MIN
+    if not follow:
         _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff,
                 fail_y, w, y, f, fs, K, F, out_t.size + 1)
         _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d)
-        return
-    with _ChunkSampler(iv, fv, out_t, out_Y, (s_meas, s_sv, s_u, s_dh, s_d)) as sampler:
-        done = 0
-        while st[STARTED] != DONE:
-            _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff,
-                    fail_y, w, y, f, fs, K, F, done + SAMPLE_CHUNK)
-            if st[1] == NON_FINITE_AT_START:
-                break
-            sampler.submit(done, int(st[0]))
-            done = int(st[0])
+        return False
+    outs = (s_meas, s_sv, s_u, s_dh, s_d)
+    with SampleFollower(iv, fv, out_t, out_Y, st, outs, after) as follower:
+        _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff,
+                fail_y, w, y, f, fs, K, F, out_t.size + 1)
+        total = int(st[0]) if st[1] != NON_FINITE_AT_START else 0
+        a = follower.stop_at(tail.start(total) if tail is not None else total)
+        if a < total:  # the rows left to this thread
+            _sample_signals(out_t[a:total], out_Y[a:total], iv, fv, w, np.zeros(4, dtype=np.int64),
+                            *(o[a:total] for o in outs))
+        if tail is not None and total > 0:  # (rows a..total-1 here, the follower's from the start)
+            tail.run(a, total)
+    return True
 
 
-#: Samples per chunk of the chunked integration (:func:`dop853`): the last chunk's laws are not
-#: overlapped (~0.8 ms at N = 32); each return to Python costs ~10 us.
-SAMPLE_CHUNK = 128
+#: Samples a run needs for a :class:`SampleFollower` (fewer: the samples are evaluated at the end).
+FOLLOW_MIN = 256
+#: Seconds the follower waits for new samples when it has caught up (the stepper writes ~50 a
+#: millisecond at N = 32; a wait ends early when the run ends).
+FOLLOW_POLL = 5e-4
 
 
-class _ChunkSampler:
-    """A thread evaluating the laws at finished chunks of samples (``submit(a, b)``: rows a..b-1),
-    with its own work array; leaving the ``with`` block waits for it and re-raises its error."""
+class SampleFollower:
+    """A thread evaluating the laws at the samples a running compiled integration has written.
 
-    def __init__(self, iv, fv, out_t, out_Y, outs) -> None:
-        self._args = (iv, fv, out_t, out_Y, outs)
-        self._queue: queue.SimpleQueue = queue.SimpleQueue()
+    It reads the sample count ``st[0]`` (:func:`flexmodal.fast.progress.observed`: the stepper
+    writes each row, then the count) and evaluates the new rows (``outs``: the arrays of
+    :func:`flexmodal.fast.kernels.sample_signals`) with its own work array, then calls
+    ``after(a, b)`` for rows a..b-1 (if given); when it has caught up it waits
+    :data:`FOLLOW_POLL` s.  :meth:`stop_at` (once the integration has returned) bounds the rows it
+    takes; it then evaluates those left below the bound and stops.  Leaving the ``with`` block
+    stops it, waits for it and re-raises its error.
+    """
+
+    def __init__(self, iv, fv, out_t, out_Y, st, outs, after=None) -> None:
+        self._args = (iv, fv, out_t, out_Y, st, outs)
+        self._after = after
         self._errors: list[BaseException] = []
+        self._done = 0  # rows below have their signals
+        self._busy = False  # evaluating a batch
+        self._limit = -1  # once the integration has returned: the rows it takes (below), else -1
+        self._state = threading.Condition()
         self._thread = threading.Thread(target=self._run, name="flexmodal-samples", daemon=True)
 
-    def __enter__(self) -> _ChunkSampler:
+    def __enter__(self) -> SampleFollower:
         self._thread.start()
         return self
 
-    def submit(self, a: int, b: int) -> None:
-        """Evaluate rows a..b-1 (finished) in the thread."""
-        if b > a:
-            self._queue.put((a, b))
+    def stop_at(self, limit: int) -> int:
+        """The integration has returned: take no row from ``limit`` on.  Returns the first row the
+        follower does not evaluate (``limit``, or past it if its batch then running went further)."""
+        with self._state:
+            self._limit = int(limit)
+            self._state.notify_all()
+            while self._busy:
+                self._state.wait()
+            return max(self._limit, self._done)
 
     def _run(self) -> None:
-        iv, fv, out_t, out_Y, outs = self._args
+        iv, fv, out_t, out_Y, st, outs = self._args
         w, count = work_arrays(iv), np.zeros(4, dtype=np.int64)
-        while (job := self._queue.get()) is not None:
-            a, b = job
-            if self._errors:
-                continue
-            try:
+        try:
+            while True:
+                with self._state:
+                    a, limit = self._done, self._limit
+                    b = int(observed(st, 0)) if limit < 0 else limit
+                    if b <= a:
+                        if limit >= 0:
+                            return
+                        self._state.wait(FOLLOW_POLL)  # woken early by stop_at
+                        continue
+                    self._busy = True
                 _sample_signals(out_t[a:b], out_Y[a:b], iv, fv, w, count, *(o[a:b] for o in outs))
-            except BaseException as exc:  # re-raised in the caller's thread
+                with self._state:
+                    self._done, self._busy = b, False
+                    self._state.notify_all()
+                if self._after is not None:
+                    self._after(a, b)
+        except BaseException as exc:  # re-raised in the caller's thread
+            with self._state:
+                self._busy = False
                 self._errors.append(exc)
+                self._state.notify_all()
 
     def __exit__(self, *exc_info) -> None:
-        self._queue.put(None)
+        with self._state:
+            if self._limit < 0:
+                self._limit = 0
+            self._state.notify_all()
         self._thread.join()
         if self._errors and exc_info[0] is None:
             raise self._errors[0]
