@@ -136,7 +136,11 @@ def make_figures(result: SimulationResult | str | Path, out_dir: str | Path, wri
             _surface(ax, xg, t, s[name], zlabel, title)
         if note:
             fig.supxlabel(note, fontsize=8, style="italic")  # constrained layout reserves its space
-        save(fig, num)
+        # matplotlib (3.11) pads the surface's shorter edge faces with np.empty memory, masked and never
+        # drawn, but projected with the rest (art3d Poly3DCollection._get_vector, do_3d_projection, which
+        # ignores 'invalid' and 'divide' only): leftover bits there can overflow and warn, by chance
+        with np.errstate(over="ignore"):
+            save(fig, num)
 
     def has(*names):
         return all(n in s for n in names)

@@ -43,3 +43,27 @@ def test_figures_2_to_11_from_a_saved_result(tmp_path):
     assert [p.stem for p in out] == list(FIGURES.values())
     for p in out:
         assert p.stat().st_size > 10_000 and p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_surface_figures_do_not_warn_on_matplotlibs_padding(tmp_path, monkeypatch):
+    """matplotlib pads the surface's shorter edge faces with ``np.empty`` memory (masked, never drawn)
+    and projects it: leftover bits there overflowed now and then (a warning that failed the strict
+    docs build).  Here every float ``np.empty`` is filled with 1.6e308, so the padding overflows every
+    time: the figures are written without any warning.  (The paper's 20 s run: its thinned time grid
+    leaves shorter edge faces; the 1 s run's does not.)"""
+    import warnings
+
+    r = simulate(paper_scenario())
+    real = np.empty
+
+    def huge(shape, dtype=float, order="C", **kw):
+        a = real(shape, dtype=dtype, order=order, **kw)
+        if a.dtype.kind == "f":
+            a.fill(1.6e308)
+        return a
+
+    monkeypatch.setattr(np, "empty", huge)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        out = make_figures(r, tmp_path / "figs")
+    assert len(out) == len(FIGURES)
