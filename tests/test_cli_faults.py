@@ -131,6 +131,48 @@ def test_sigint_keeps_results_so_far(tmp_path):
     assert json.loads((out / "manifest.json").read_text())["run"]["status"] == "interrupted"
 
 
+def test_sigint_keeps_results_so_far_on_the_fast_path(tmp_path):
+    """``--backend fast``: DOP853 runs in compiled calls of INTERRUPT_EVALS evaluations (~1 s here)
+    and a Ctrl-C between them keeps the samples so far, as on the numpy path (exit 130, results,
+    summary and manifest "interrupted")."""
+    pytest.importorskip("numba")
+    from flexmodal.fast.api import simulate_fast
+    from flexmodal.scenario import paper_scenario
+
+    simulate_fast(paper_scenario(n_modes=8, t_final=0.5))  # the kernels compiled (cached) before
+    out = tmp_path / "DIR"
+    cmd = [sys.executable, "-m", "flexmodal", "simulate", "--backend", "fast", "--t-final", "40000",
+           "--dt-out", "1", "--out", str(out)]
+    err = tmp_path / "stderr.txt"
+    with open(err, "w") as fh:
+        proc = subprocess.Popen(cmd, cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)},
+                                stdout=subprocess.PIPE, stderr=fh, text=True)
+        try:
+            for _ in range(1200):
+                if STARTED in err.read_text() or proc.poll() is not None:
+                    break
+                time.sleep(0.1)
+            assert STARTED in err.read_text(), err.read_text()
+            time.sleep(2.5)
+            proc.send_signal(signal.SIGINT)
+            proc.communicate(timeout=120)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+    text = err.read_text()
+    assert proc.returncode == 130, text
+    assert "Traceback" not in text
+    assert any(ln.startswith("flexmodal simulate: interrupted at t = ") for ln in text.splitlines()), text
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "interrupted"
+    r = load_result(out / "results.npz")
+    reached = summary["t_final_reached"]
+    assert 0 < reached < 40000 and r.t[-1] == reached and r.meta["backend"] == "fast"
+    assert np.allclose(np.diff(r.t), 1.0, rtol=0, atol=1e-9) and r.t[0] == 0
+    assert np.isfinite(r["theta"]).all() and np.isfinite(r["V"]).all()
+    assert json.loads((out / "manifest.json").read_text())["run"]["status"] == "interrupted"
+
+
 # -------------------------------------------------------------------------------- 3. sizes
 
 def test_size_estimate_refused_before_the_run():

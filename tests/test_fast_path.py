@@ -515,9 +515,9 @@ def test_followed_integration_is_the_integration_alone(case, monkeypatch):
 
 
 def test_stepper_resumes_where_it_returned():
-    """``_dop853`` returns after the step that brings the samples to ``n_stop`` and continues from
-    its kept state on the next call: in pieces of 7 samples the run is the run in one call, bit for
-    bit (the same steps)."""
+    """``_dop853`` returns after the step that brings its evaluations to ``n_stop`` and continues
+    from its kept state on the next call: in pieces of 40 evaluations the run is the run in one call,
+    bit for bit (the same steps)."""
     from flexmodal.fast import stepper
 
     sc = paper_scenario(n_modes=4, t_final=1.0, solver=DOP)
@@ -526,7 +526,7 @@ def test_stepper_resumes_where_it_returned():
     Y0 = loop.initial_state()
     t_eval = np.linspace(0.0, 1.0, 101)
     outs = []
-    for piece in (10**9, 7):
+    for piece in (10**9, 40):
         out_t, out_Y = np.empty(t_eval.size + 2), np.empty((t_eval.size + 2, Y0.size))
         st, ff, fail_y = np.zeros(stepper.ST_SIZE, dtype=np.int64), np.zeros(2), np.zeros(Y0.size)
         n = Y0.size
@@ -535,7 +535,7 @@ def test_stepper_resumes_where_it_returned():
         calls = 0
         while st[stepper.STARTED] != stepper.DONE:
             stepper._dop853(M.iv, M.fv, Y0, 1.0, t_eval, 1e-8, 1e-10, *stepper.DOP853_TABLES, out_t, out_Y,
-                            st, ff, fail_y, w, y, f, fs, K, F, int(st[0]) + piece)
+                            st, ff, fail_y, w, y, f, fs, K, F, int(st[3]) + piece)
             calls += 1
         outs.append((out_t[:st[0]].copy(), out_Y[:st[0]].copy(), st[:4].copy(), calls))
     (t1, Y1, s1, c1), (t2, Y2, s2, c2) = outs
@@ -543,3 +543,77 @@ def test_stepper_resumes_where_it_returned():
     np.testing.assert_array_equal(t1, t2)
     np.testing.assert_array_equal(Y1, Y2)
     np.testing.assert_array_equal(s1, s2)
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_ctrl_c_between_calls_keeps_the_samples_so_far(threads, monkeypatch):
+    """A KeyboardInterrupt between DOP853's compiled calls (INTERRUPT_EVALS = 300 here) ends the run as
+    "interrupted" with the samples so far: the same samples as the whole run's first ones (the
+    state's signals bit for bit, the rest to the rounding of the blocks); progress is called with
+    0 first, then the last sample's time after each call; with one thread and with the follower."""
+    from flexmodal.fast import stepper
+    from flexmodal.threads import helper_threads
+
+    sc = paper_scenario(n_modes=6, t_final=5.0, solver=DOP)
+    before = helper_threads()
+    try:
+        helper_threads(threads)
+        whole = simulate_fast(sc)
+        monkeypatch.setattr(stepper, "INTERRUPT_EVALS", 300)
+        compiled, calls, times = stepper._dop853, [], []
+
+        def interrupted_third(*a):
+            calls.append(1)
+            if len(calls) == 3:
+                raise KeyboardInterrupt
+            return compiled(*a)
+
+        monkeypatch.setattr(stepper, "_dop853", interrupted_third)
+        cut = simulate_fast(sc, progress=times.append)
+    finally:
+        helper_threads(before)
+    assert cut.status == "interrupted" and cut.meta["message"] == f"interrupted at t = {cut.t[-1]:.6g} s"
+    n = cut.t.size
+    assert 10 < n < whole.t.size and times[0] == 0.0 and times == sorted(times) and len(times) >= 3
+    assert times[-1] == cut.t[-1] and set(times[1:]) <= set(cut.t)  # the last sample's time each
+    for k, v in cut.signals.items():
+        ref = whole.signals[k] if k in ("x_out", "x_nodes") else whole.signals[k][:n]
+        if k in ROW_EXACT:
+            np.testing.assert_array_equal(v, ref, err_msg=k)
+        else:
+            np.testing.assert_allclose(v, ref, rtol=0, atol=1e-14 * np.abs(ref).max(), err_msg=k)
+
+
+def test_ctrl_c_during_rk4_keeps_the_run():
+    """RK4 is one compiled call: a KeyboardInterrupt seen when it returns ends the (complete) run as
+    "interrupted", with every sample kept."""
+    from flexmodal.fast import stepper
+
+    sc = paper_scenario(plant="fd", dx=0.1, t_final=0.3, solver=SolverSettings(method="rk4", dt=1e-4))
+    compiled = stepper._rk4
+
+    def then_interrupt(*a):
+        compiled(*a)
+        raise KeyboardInterrupt
+
+    whole = simulate_fast(sc)
+    mp = pytest.MonkeyPatch()
+    try:
+        mp.setattr(stepper, "_rk4", then_interrupt)
+        cut = simulate_fast(sc)
+    finally:
+        mp.undo()
+    assert cut.status == "interrupted" and whole.status == "ok"
+    np.testing.assert_array_equal(cut["theta"], whole["theta"])
+
+
+def test_ctrl_c_before_the_first_sample_is_raised(monkeypatch):
+    """Nothing to keep: a KeyboardInterrupt before the stepper wrote its first sample propagates."""
+    from flexmodal.fast import stepper
+
+    def at_once(*a):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(stepper, "_dop853", at_once)
+    with pytest.raises(KeyboardInterrupt):
+        simulate_fast(paper_scenario(n_modes=4, t_final=1.0, solver=DOP))

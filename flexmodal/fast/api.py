@@ -64,7 +64,8 @@ def simulate_fast(scenario: Scenario, plant=None, progress=None) -> SimulationRe
     plant : Plant, optional
         A plant instead of :func:`flexmodal.simulate.build_plant`.
     progress : callable, optional
-        Called once with ``t_final`` at the end (the compiled loop does not call back per step).
+        Called with the time reached, s: 0 at the start, between the compiled calls of a long DOP853
+        run (:data:`flexmodal.fast.stepper.INTERRUPT_EVALS` evaluations each) and at the end.
 
     Returns
     -------
@@ -139,6 +140,8 @@ def _run(scenario: Scenario, loop: ClosedLoop, M, t_start: float, progress) -> S
         kernels.set_callback(scenario.disturbances)
     run = _RunSamples(loop, M, out_t, out_Y)
     samples = run.arrays
+    if progress is not None:
+        progress(0.0)
     try:  # per method: the compiled integration, then the compiled signals at its samples
         if method == "rk4":
             stepper.rk4(M.iv, M.fv, Y0, float(scenario.t_final), float(s.dt), t_eval, out_t, out_Y, st, ff,
@@ -146,7 +149,7 @@ def _run(scenario: Scenario, loop: ClosedLoop, M, t_start: float, progress) -> S
         else:
             run.followed = stepper.dop853(M.iv, M.fv, Y0, float(scenario.t_final), t_eval, float(s.rtol),
                                          float(s.atol), *stepper.DOP853_TABLES, out_t, out_Y, st, ff, fail_y,
-                                         *samples, after=run.sampled, tail=run)
+                                         *samples, after=run.sampled, tail=run, progress=progress)
     finally:
         kernels.set_callback(None)
     out = _outcome(loop, st, ff, fail_y, out_t, out_Y)
@@ -185,6 +188,10 @@ def _outcome(loop: ClosedLoop, st, ff, fail_y, out_t, out_Y) -> IntegrationOutco
         status, message = "non_finite", _nonfinite_message(loop, float(ff[1]), fail_y)
     elif code == stepper.FAILED:
         status, message = "non_finite", f"integrator failed at t = {ff[1]:.6g} s"
+    elif code == stepper.INTERRUPTED:  # Ctrl-C: as the numpy path, the samples so far
+        if n == 0:  # (before the first sample: nothing to keep)
+            raise KeyboardInterrupt
+        status, message = "interrupted", f"interrupted at t = {out_t[n - 1]:.6g} s"
     # views of the run's own sample arrays (allocated per run, two rows longer): no 2 x 3.7 MB copy at N = 32
     return IntegrationOutcome(out_t[:n], out_Y[:n], status, event, message, nfev)
 

@@ -13,7 +13,7 @@ numpy path and this one agree to rounding.
 Status codes of ``info[1]``: :data:`OK`, :data:`BARRIER`, :data:`NON_FINITE` (an evaluation
 gave a non-finite derivative; its time and state are returned), :data:`FAILED` (step size
 underflow), :data:`NON_FINITE_AT_START` (the first evaluations, which the numpy path makes
-before its loop).
+before its loop), :data:`INTERRUPTED` (Ctrl-C: the samples so far, as the numpy path).
 """
 
 from __future__ import annotations
@@ -32,7 +32,8 @@ from .model import DIST_CALLBACK, IV_DIST
 from .progress import observed, publish
 
 __all__ = ["dop853", "rk4", "DOP853_TABLES", "OK", "BARRIER", "NON_FINITE", "FAILED",
-           "NON_FINITE_AT_START", "ST_SIZE", "STARTED", "DONE", "FOLLOW_MIN", "FOLLOW_POLL", "SampleFollower"]
+           "NON_FINITE_AT_START", "INTERRUPTED", "ST_SIZE", "STARTED", "DONE", "INTERRUPT_EVALS",
+           "FOLLOW_MIN", "FOLLOW_POLL", "SampleFollower"]
 
 #: Status code in ``info[1]`` (no unit): the integration reached its final time.
 OK = 0
@@ -46,6 +47,9 @@ FAILED = 3
 #: Status code in ``info[1]`` (no unit): the first evaluations (made before the loop, as the numpy
 #: path makes them) were non-finite.
 NON_FINITE_AT_START = 4
+#: Status code in ``info[1]`` (no unit): Ctrl-C (KeyboardInterrupt) stopped the run; the samples so far
+#: are kept (set by :func:`dop853` and :func:`rk4` between or after their compiled calls).
+INTERRUPTED = 5
 #: Length of the steppers' ``st`` array: [samples, status, barrier index, nfev, next sample index,
 #: run state].
 ST_SIZE = 6
@@ -242,7 +246,7 @@ def _after_step(kind, t_old, t1, D, y_old, h, y1, iv, fv, w, g, tmp, t_eval, k, 
 
 
 def dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff, fail_y,
-           s_meas, s_sv, s_u, s_dh, s_d, after=None, tail=None) -> bool:
+           s_meas, s_sv, s_u, s_dh, s_d, after=None, tail=None, progress=None) -> bool:
     """``_dop853`` (the integration) and the laws' signals at its samples into ``s_*`` (rows as
     ``out_Y``; see :func:`flexmodal.fast.kernels.sample_signals`).  ``st`` (int64, :data:`ST_SIZE`).
 
@@ -265,6 +269,10 @@ def dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, 
     calls ``run(a, n)`` there (all ``n`` rows have their signals; the follower may still be in
     ``after``; an error of the follower is raised after that).  Returns True if the run was
     followed, else False (then neither was called).
+
+    The integration runs in calls of :data:`INTERRUPT_EVALS` evaluations (one call for a paper run);
+    between them ``progress(t)`` (if given) is called with the last sample's time, s, and a Ctrl-C
+    (KeyboardInterrupt) ends the run as :data:`INTERRUPTED` with its samples so far.
     """
     n = y0.size
     y, f, fs, K, F = np.empty(n), np.empty(n), np.zeros(2), np.empty((16, n)), np.empty((7, n))
@@ -272,15 +280,24 @@ def dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, 
     st[STARTED] = 0
     st[0] = 0
     follow = helper_threads() >= 2 and iv[IV_DIST] != DIST_CALLBACK and t_eval.size >= FOLLOW_MIN
+
+    def integrate() -> None:  # in calls of INTERRUPT_EVALS evaluations: Ctrl-C is seen between them
+        try:
+            while st[STARTED] != DONE:
+                _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st,
+                        ff, fail_y, w, y, f, fs, K, F, int(st[3]) + INTERRUPT_EVALS)
+                if progress is not None and st[STARTED] != DONE:
+                    progress(float(out_t[int(st[0]) - 1]))  # the last sample's time
+        except KeyboardInterrupt:
+            _interrupted(st)
+
     if not follow:
-        _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff,
-                fail_y, w, y, f, fs, K, F, out_t.size + 1)
+        integrate()
         _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d)
         return False
     outs = (s_meas, s_sv, s_u, s_dh, s_d)
     with SampleFollower(iv, fv, out_t, out_Y, st, outs, after) as follower:
-        _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, out_t, out_Y, st, ff,
-                fail_y, w, y, f, fs, K, F, out_t.size + 1)
+        integrate()
         total = int(st[0]) if st[1] != NON_FINITE_AT_START else 0
         a = follower.stop_at(tail.start(total) if tail is not None else total)
         if a < total:  # the rows left to this thread
@@ -289,6 +306,19 @@ def dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX, 
         if tail is not None and total > 0:  # (rows a..total-1 here, the follower's from the start)
             tail.run(a, total)
     return True
+
+
+#: Evaluations of one compiled DOP853 call (:func:`dop853`): a Ctrl-C is seen when a call returns,
+#: ~0.2-1 s apart (~1-4 us an evaluation at N = 8-32); a paper run (3 000-7 000) is one call.
+INTERRUPT_EVALS = 250_000
+
+
+def _interrupted(st) -> None:
+    """Ctrl-C during the integration: the run ends as :data:`INTERRUPTED` with its samples so far (a
+    barrier stop or a failure already found keeps its status)."""
+    if st[1] == OK:
+        st[1] = INTERRUPTED
+    st[STARTED] = DONE
 
 
 #: Samples a run needs for a :class:`SampleFollower` (fewer: the samples are evaluated at the end).
@@ -386,8 +416,9 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
     returns [samples, status, barrier index, nfev, next t_eval index, run state]; ``ff`` (float, 2)
     [barrier time, failure time]; ``fail_y`` the state of a non-finite evaluation; ``w`` the work
     array (:func:`flexmodal.fast.kernels.work_arrays`).  The stepper's state lives in ``y``, ``f``
-    (the state and its derivative) and ``fs`` (t, |h|): after the first step that brings the sample
-    count to ``n_stop`` or more it returns, and a call with the same arrays continues.  Run state
+    (the state and its derivative) and ``fs`` (t, |h|): after the first step that brings the
+    evaluation count ``st[3]`` to ``n_stop`` or more it returns, and a call with the same arrays
+    continues.  Run state
     ``st[STARTED]``: 0 start afresh, 1 running (continue), :data:`DONE` ended.  ``K`` (16, n) and
     ``F`` (7, n) are scratch (the stages, the dense output's coefficients).
 
@@ -540,7 +571,7 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
         if st[1] == BARRIER:
             st[STARTED] = DONE
             return
-        if running and st[0] >= n_stop:  # a chunk done: keep the state, continue on the next call
+        if running and st[3] >= n_stop:  # its evaluations spent: keep the state, continue on the next call
             fs[0] = t
             fs[1] = h_abs
             st[4] = k
@@ -549,8 +580,14 @@ def _dop853(iv, fv, y0, t_final, t_eval, rtol, atol, A, B, C, E3, E5, D, AX, CX,
 
 
 def rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y, s_meas, s_sv, s_u, s_dh, s_d) -> None:
-    """``_rk4`` (the integration), then the laws' signals at its samples (as :func:`dop853`)."""
-    _rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y, work_arrays(iv))
+    """``_rk4`` (the integration), then the laws' signals at its samples (as :func:`dop853`).
+
+    One compiled call: a Ctrl-C during it is seen when it returns, and the run (then complete)
+    ends as :data:`INTERRUPTED` with its samples."""
+    try:
+        _rk4(iv, fv, y0, t_final, dt, t_eval, out_t, out_Y, st, ff, fail_y, work_arrays(iv))
+    except KeyboardInterrupt:
+        _interrupted(st)
     _samples(iv, fv, out_t, out_Y, st, s_meas, s_sv, s_u, s_dh, s_d)
 
 
