@@ -93,25 +93,26 @@ def test_atomic_write_keeps_the_old_file_when_writing_fails(tmp_path):
 
 # ------------------------------------------------------------------------------ 2. SIGINT
 
-def test_sigint_keeps_results_so_far(tmp_path):
+def _interrupted_run(tmp_path, *args: str, after: float) -> tuple[Path, dict]:
+    """Run ``flexmodal simulate ARGS --out DIR``, send SIGINT ``after`` s after its start line, and
+    check the interrupted exit (130, no traceback, the stop on its own line); (DIR, summary)."""
     out = tmp_path / "DIR"
-    cmd = [sys.executable, "-m", "flexmodal", "simulate", "--plant", "fd", "--dx", "0.0125", "--dt", "2e-5",
-           "--t-final", "200", "--out", str(out)]
+    cmd = [sys.executable, "-m", "flexmodal", "simulate", *args, "--out", str(out)]
     err = tmp_path / "stderr.txt"
     with open(err, "w") as fh:
         proc = subprocess.Popen(cmd, cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)},
                                 stdout=subprocess.PIPE, stderr=fh, text=True)
         try:
-            # wait until the integrator has taken its first step (robust on a loaded machine),
-            # then let it run a little longer so there are samples to keep
+            # wait until the integration has started (robust on a loaded machine), then let it run
+            # a little longer so there are samples to keep
             for _ in range(1200):
                 if STARTED in err.read_text() or proc.poll() is not None:
                     break
                 time.sleep(0.1)
             assert STARTED in err.read_text(), err.read_text()
-            time.sleep(2.0)
+            time.sleep(after)
             proc.send_signal(signal.SIGINT)
-            stdout, _ = proc.communicate(timeout=120)
+            proc.communicate(timeout=120)
         finally:
             if proc.poll() is None:
                 proc.kill()
@@ -122,6 +123,12 @@ def test_sigint_keeps_results_so_far(tmp_path):
     assert any(ln.startswith("flexmodal simulate: interrupted at t = ") for ln in lines), text  # own line
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "interrupted"
+    return out, summary
+
+
+def test_sigint_keeps_results_so_far(tmp_path):
+    out, summary = _interrupted_run(tmp_path, "--plant", "fd", "--dx", "0.0125", "--dt", "2e-5", "--t-final",
+                                    "200", after=2.0)
     r = load_result(out / "results.npz")
     reached = summary["t_final_reached"]
     assert 0 < reached < 200 and r.t[-1] == reached
@@ -140,31 +147,8 @@ def test_sigint_keeps_results_so_far_on_the_fast_path(tmp_path):
     from flexmodal.scenario import paper_scenario
 
     simulate_fast(paper_scenario(n_modes=8, t_final=0.5))  # the kernels compiled (cached) before
-    out = tmp_path / "DIR"
-    cmd = [sys.executable, "-m", "flexmodal", "simulate", "--backend", "fast", "--t-final", "40000",
-           "--dt-out", "1", "--out", str(out)]
-    err = tmp_path / "stderr.txt"
-    with open(err, "w") as fh:
-        proc = subprocess.Popen(cmd, cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)},
-                                stdout=subprocess.PIPE, stderr=fh, text=True)
-        try:
-            for _ in range(1200):
-                if STARTED in err.read_text() or proc.poll() is not None:
-                    break
-                time.sleep(0.1)
-            assert STARTED in err.read_text(), err.read_text()
-            time.sleep(2.5)
-            proc.send_signal(signal.SIGINT)
-            proc.communicate(timeout=120)
-        finally:
-            if proc.poll() is None:
-                proc.kill()
-    text = err.read_text()
-    assert proc.returncode == 130, text
-    assert "Traceback" not in text
-    assert any(ln.startswith("flexmodal simulate: interrupted at t = ") for ln in text.splitlines()), text
-    summary = json.loads((out / "summary.json").read_text())
-    assert summary["status"] == "interrupted"
+    out, summary = _interrupted_run(tmp_path, "--backend", "fast", "--t-final", "40000", "--dt-out", "1",
+                                    after=2.5)
     r = load_result(out / "results.npz")
     reached = summary["t_final_reached"]
     assert 0 < reached < 40000 and r.t[-1] == reached and r.meta["backend"] == "fast"
