@@ -36,10 +36,29 @@ def markdown(report: dict[str, Any]) -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Print :func:`markdown` of the report file given as the only argument (or the default)."""
-    args = list(sys.argv[1:] if argv is None else argv)
-    path = Path(args[0]) if args else DEFAULT_OUT
-    print(markdown(json.loads(path.read_text())))
+    """Print :func:`markdown` of the report file given as the only argument (or the default).
+
+    Returns 0, or 2 (a one-line message on stderr) if the file cannot be read or is not a report.
+    """
+    import argparse
+
+    parser = argparse.ArgumentParser(prog="python -m flexmodal.benchmarks.report",
+                                     description="Markdown table of a saved flexmodal bench report.")
+    parser.add_argument("file", nargs="?", default=str(DEFAULT_OUT),
+                        help=f"a report written by flexmodal bench (default {DEFAULT_OUT})")
+    args = parser.parse_args(argv)
+    path = Path(args.file)
+    try:
+        report = json.loads(path.read_text())
+        text = markdown(report)
+    except OSError as exc:
+        print(f"report: cannot read FILE {path}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
+    except (ValueError, KeyError, TypeError) as exc:
+        print(f"report: FILE {path} is not a flexmodal bench report (JSON with 'machine', 'command' and "
+              f"'cases'): {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 2
+    print(text)
     return 0
 
 

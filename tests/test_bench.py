@@ -260,6 +260,26 @@ def test_report_markdown_and_failed_checks():
     assert "**no** (wall_time_s_median)" in text and "1.0e-07" in text
 
 
+def test_report_command_bad_file_is_a_usage_error(tmp_path, capsys):
+    """``python -m flexmodal.benchmarks.report FILE``: a missing or non-report FILE gives one line
+    naming it (exit 2), not a traceback; ``--help`` is help."""
+    from flexmodal.benchmarks.report import main
+
+    assert main([str(tmp_path / "none.json")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "cannot read FILE" in err and "none.json" in err
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"cases": []}')
+    assert main([str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "is not a flexmodal bench report" in err
+    bad.write_text("not json")
+    assert main([str(bad)]) == 2 and "is not a flexmodal bench report" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:
+        main(["--help"])
+    assert exc.value.code == 0 and "flexmodal bench" in capsys.readouterr().out
+
+
 def test_figures_from_fake_data(tmp_path):
     from flexmodal.benchmarks.work_precision import plot_scaling, plot_work_precision
 
