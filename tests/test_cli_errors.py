@@ -210,3 +210,17 @@ def test_modes_reads_beam_from_scenario(scenario_file):
     assert r.returncode == 0 and '"m": 0.0' in r.stdout
     r = cli("modes", "--modes", "1", "--scenario", path + ".missing")
     assert_usage_error(r, "cannot read scenario file")
+
+
+STUDY_COMMANDS = ["flexmodal.verification.fd_studies", "flexmodal.verification.modal_convergence",
+                  "flexmodal.benchmarks.report"]
+
+
+@pytest.mark.parametrize("module", STUDY_COMMANDS)
+def test_study_commands_refuse_unknown_arguments(module):
+    """The documented ``python -m`` study commands reject an argument they do not take (exit 2, no
+    traceback) instead of running the whole study regardless."""
+    r = subprocess.run([sys.executable, "-m", module, "--bogus"], capture_output=True, text=True, cwd=ROOT,
+                       env={**os.environ, "PYTHONPATH": str(ROOT)}, timeout=120)
+    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
+    assert "unrecognized arguments: --bogus" in r.stderr and r.stdout == ""

@@ -251,7 +251,15 @@ def main(with_ivp: bool = True) -> None:
         print()
 
 
-if __name__ == "__main__":
-    import sys
+def _cli(argv=None) -> None:
+    """``python -m flexmodal.verification.fd_studies [--no-ivp]`` (unknown arguments: usage error, exit 2)."""
+    import argparse
 
-    main(with_ivp="--no-ivp" not in sys.argv[1:])
+    parser = argparse.ArgumentParser(prog="python -m flexmodal.verification.fd_studies",
+                                     description="Print the FD plant's study tables (docs/fd-plant.md).")
+    parser.add_argument("--no-ivp", action="store_true", help="skip the ~1 min solve_ivp comparison")
+    main(with_ivp=not parser.parse_args(argv).no_ivp)
+
+
+if __name__ == "__main__":
+    _cli()

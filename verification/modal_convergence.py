@@ -90,4 +90,9 @@ def closed_loop_study(ns=(4, 8, 16, 32), n_ref: int = 64, t_final: float = 20.0,
 
 
 if __name__ == "__main__":  # pragma: no cover
+    import argparse
+
+    argparse.ArgumentParser(prog="python -m flexmodal.verification.modal_convergence",
+                            description="Print the Galerkin free-hub frequency convergence table "
+                                        "(docs/modal-model.md).").parse_args()
     print(format_free_hub_table(free_hub_table()))
