@@ -1,8 +1,10 @@
 """The second thread a run may use, and running two halves of independent work in two threads.
 
-The compiled sampler's law evaluations at a run's output samples (:mod:`flexmodal.fast`, ~10 ms of
-a 70 ms paper run at N = 32) are independent of each other and release the GIL, so a second thread
-can take them beside the integration on a machine with a second core.  A sweep worker runs one run
+The compiled path's work at a run's output samples (:mod:`flexmodal.fast`: the laws' signals, ~11 ms
+at N = 32, and the result collection, ~13 ms) needs only the samples already written, so a second
+thread can take it beside the integration on a machine with a second core
+(:class:`flexmodal.fast.stepper.SampleFollower`; :func:`in_two` splits a batch of samples in halves
+where no integration runs beside, e.g. after an RK4 run).  A sweep worker runs one run
 per core already: there the second thread would only compete, so the workers set one
 (:func:`flexmodal.sweep.executors` at their start).  (The Lyapunov channels' numpy blocks in two
 threads were slower than in one, measured: not done.)

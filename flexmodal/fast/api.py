@@ -200,8 +200,18 @@ def _deflection_max(loop: ClosedLoop, model, meas: np.ndarray) -> np.ndarray | N
     """Largest |w| (m) at the nodes and the tip per sample, from the sampler's sensor rows (the
     divergence guard's points when the loop's nodes are the plant's), else None (the guard then
     computes them).  The same deflections as the guard's own product, summed in another order."""
-    if not np.array_equal(loop.x, loop.plant.x_nodes):
+    if not _guard_points_are_nodes(loop):
         return None
+    return _node_tip_max(model, meas)
+
+
+def _guard_points_are_nodes(loop: ClosedLoop) -> bool:
+    """Whether the loop's nodes are the plant's (the divergence guard's points, with the tip)."""
+    return bool(np.array_equal(loop.x, loop.plant.x_nodes))
+
+
+def _node_tip_max(model, meas: np.ndarray) -> np.ndarray:
+    """Largest |w| (m) over the nodes and the tip of each sensor row (NaN only if all are NaN)."""
     nq = model.nq
     return np.fmax(np.fmax.reduce(np.abs(meas[:, 1:1 + nq]), axis=1), np.abs(meas[:, 1 + 2 * nq]))
 
@@ -213,24 +223,23 @@ class _RunSamples:
     follower thread calls :meth:`sampled` after each batch of samples it has evaluated: the batch's
     deflection maxima (the divergence guard's) and the whole blocks of result signals
     (:class:`~flexmodal.fast.blocks.BlockCollector`) are computed there, while the integration goes
-    on.  When it has ended, the calling thread evaluates the rows of the
-    last, partial block the follower has not begun (:meth:`start`, :meth:`run`) and collects that
-    block, while the follower finishes the whole blocks.  Otherwise both are computed at the end,
-    as before.
+    on.  When it has ended, the calling thread evaluates the rows of the last, partial block the
+    follower has not begun (:meth:`start`, :meth:`run`) and collects that block, while the follower
+    finishes the whole blocks.  Otherwise both are computed at the end, as before.
     """
 
     def __init__(self, loop: ClosedLoop, model, out_t: np.ndarray, out_Y: np.ndarray) -> None:
         self.loop, self.model, self.out_t, self.out_Y = loop, model, out_t, out_Y
         self.arrays = _sample_arrays(model, out_t.size)
         self.followed = False
-        self._guard_rows = bool(np.array_equal(loop.x, loop.plant.x_nodes))
+        self._guard_rows = _guard_points_are_nodes(loop)  # once: the follower reuses it per batch
         self._w_max = np.empty(out_t.size)
         self.blocks = BlockCollector(self._rows, out_t.size)
 
     def sampled(self, a: int, b: int) -> None:
         """Rows a..b-1 have their laws' signals (called by the follower thread)."""
         if self._guard_rows:
-            self._w_max[a:b] = _deflection_max(self.loop, self.model, self.arrays[0][a:b])
+            self._w_max[a:b] = _node_tip_max(self.model, self.arrays[0][a:b])
         self.blocks.sampled(b)
 
     def start(self, n: int) -> int:
@@ -241,7 +250,7 @@ class _RunSamples:
         """In the calling thread, once all ``n`` samples have their signals (rows ``a..n-1`` had
         theirs there): their deflection maxima and the last, partial block."""
         if self._guard_rows and n > a:
-            self._w_max[a:n] = _deflection_max(self.loop, self.model, self.arrays[0][a:n])
+            self._w_max[a:n] = _node_tip_max(self.model, self.arrays[0][a:n])
         self.blocks.tail(n)
 
     def deflection_max(self, n: int) -> np.ndarray | None:
